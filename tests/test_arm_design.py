@@ -264,9 +264,7 @@ def inertia_of_points(points):
 @pytest.mark.parametrize("with_ball", [True, False])
 @pytest.mark.parametrize("device", [False, True])
 def test_params_merge_against_point_masses(with_ball, device):
-    from pitchbot.arm.spin_device import example_arm
-
-    arm = example_arm() if device else Arm.default()
+    arm = Arm.default() if device else Arm.default().replace(spin_device=None)   # the default design has one
     p = arm.params(with_ball=with_ball)
     pl = arm.payload
     dev = arm.spin_device
