@@ -113,7 +113,9 @@ def test_a_2300_rpm_four_seamer_rises_by_the_nathan_lift(ff):
 def test_the_device_mass_changes_the_joint_torques_by_newton_euler(ff):
     # the wind-up (ball and device in the hand), off the release instant where the jerk jumps
     k = np.searchsorted(ff.t, np.linspace(0.05, ff.t_release - 0.01, 7))
-    diff = ff.tau[k] - BARE.inverse_dynamics(ff.q[k], ff.dq[k], ff.ddq[k], with_ball=True)
+    # the planned torques also carry the spinning parts' gyroscopic reaction (checked on its own below)
+    diff = ff.tau[k] - BARE.inverse_dynamics(ff.q[k], ff.dq[k], ff.ddq[k], with_ball=True) \
+        - sd.reaction_joint_torque(ARM, ff.q[k], ff.dq[k], ff.spin_setting)
     np.testing.assert_allclose(diff, _device_torques(ff, ff.t[k], ARM.spin_device), rtol=1e-4, atol=5e-3)
     assert np.max(np.abs(diff)) > 10.0   # 0.85 kg at the tip of a 94 mph throw is not negligible
 
@@ -320,3 +322,104 @@ def test_the_closed_loop_monte_carlo_draws_the_device_too(ff):
     rate = r.inputs["spin_device.rate_error_rpm"]
     assert len(rate) == 40 and 0.5 < np.std(rate) / (ff.spin_setting.rpm * dev.spin_rate_sd) < 1.5
     assert 0.5 < np.std(r.inputs["spin_device.gyro_error_deg"]) / math.degrees(dev.axis_sd) < 1.5
+
+
+# -- the spinning parts' reaction on the arm, and the device motor --------------------------------
+def test_the_planned_torques_carry_the_spinning_parts_gyroscopic_reaction(ff):
+    # H(t) = I·s·R₃(q(t))·â with I = I_ball − k·(J_rotor + J_wheel) in the hand and −k·(J_rotor + J_wheel)
+    # after release (the wheel counter-rotates; the ball has left), from the design's raw figures; the arm
+    # must supply dH/dt, at the joints J_Oᵀ·dH/dt (virtual work). dH/dt by central differences of H
+    # along the planned motion (forward kinematics, not the Jacobian), away from the release instant.
+    dev, s, traj = ARM.spin_device, ff.spin_setting, ff.trajectory
+    rotating = dev.rotor_inertia + dev.wheel_inertia
+    a = _axis_by_rotations(dev, s.tilt, s.gyro)
+    h = 1e-6
+
+    def H(t: float, inertia: float) -> np.ndarray:
+        return inertia * s.rate * (ARM.link_frames(traj(np.array([t]))[0][0])[3, :3, :3] @ a)
+
+    times = np.concatenate([np.linspace(0.05, ff.t_release - 0.01, 6), np.linspace(ff.t_release + 0.01, ff.t[-1] - 0.01, 4)])
+    k = np.searchsorted(ff.t, times)
+    held = ff.t[k] <= ff.t_release
+    free = ARM.inverse_dynamics(ff.q[k], ff.dq[k], ff.ddq[k], with_ball=False)
+    rigid = np.where(held[:, None], ARM.inverse_dynamics(ff.q[k], ff.dq[k], ff.ddq[k], with_ball=True), free)
+    expected = []
+    for ti, hi in zip(ff.t[k], held, strict=True):
+        inertia = dev.ball_inertia - dev.gear_ratio * rotating if hi else -dev.gear_ratio * rotating
+        dH = (H(ti + h, inertia) - H(ti - h, inertia)) / (2 * h)
+        expected.append(ARM.jacobian(traj(np.array([ti]))[0][0])[3:].T @ dH)
+    np.testing.assert_allclose(ff.tau[k] - rigid, np.array(expected), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(ff.tau_motor, ARM.motor_torque(ff.tau, ff.dq), rtol=1e-12, atol=1e-9)
+    # negligible against every joint's limit: docs/spin.md quotes 0.43 N·m at most (joint 1, the wheel alone
+    # in the follow-through), under 1e-3 of each joint's peak at the joint (motor peak × gear ratio)
+    reaction = ff.tau - np.where((ff.t <= ff.t_release)[:, None],
+                                 ARM.inverse_dynamics(ff.q, ff.dq, ff.ddq, with_ball=True),
+                                 ARM.inverse_dynamics(ff.q, ff.dq, ff.ddq, with_ball=False))
+    peak = np.max(np.abs(reaction), axis=0)
+    assert abs(peak.max() - 0.43) < 0.01
+    assert np.all(peak < 1e-3 * ARM.torque_peak_motor * ARM.gear_ratio)
+
+
+def test_the_reaction_moves_the_open_loop_pitch_by_about_a_tenth_of_an_inch(ff):
+    # the plant (throwing/sim.py) does not carry the reaction: this bounds what that leaves out. Replay the
+    # rigid-body torques open loop in the plant with and without the reaction taken off (the device pushing
+    # back on motors that deliver only the rigid-body torque), no feedback to correct it, and fly both.
+    from pitchbot.throwing import sim
+
+    s, T, tr = ff.spin_setting, 2.5e-4, ff.t_release
+    grid = np.arange(0.0, tr + 20 * T, T) + 0.5 * T   # zero-order hold at each interval's midpoint
+    q, dq, ddq = ff.trajectory(grid)
+    held = grid <= tr
+    tau = np.where(held[:, None], ARM.inverse_dynamics(q, dq, ddq, with_ball=True),
+                   ARM.inverse_dynamics(q, dq, ddq, with_ball=False))
+    free = ARM.params(with_ball=False)
+    drive = sim.Drive(held=sim.add_point_mass(free, ARM.payload.ball_mass), free=free, gear_ratio=ARM.gear_ratio,
+                      efficiency=ARM.efficiency, torque_peak=np.full(3, np.inf), speed_max=np.full(3, np.inf),
+                      joint_torque_input=True)
+    q0, dq0, _ = ff.trajectory(np.array([0.0]))
+    plate = []
+    for applied in (tau, tau - sd.reaction_joint_torque(ARM, q, dq, s, with_ball=held)):
+        qs, dqs, _, _ = sim.rk4_open_loop(drive, q0[0], dq0[0], applied, T, tr, substeps=1)
+        f = pitchbot.fly(ARM.to_statcast(ARM.forward_kinematics(qs)), ARM.vector_to_statcast(ARM.tip_velocity(qs, dqs)),
+                         ff.ball_spin(qs, dqs), ball=ff.ball, env=ff.env)
+        plate.append(np.array([f.plate_x, f.plate_z]))
+    moved = float(np.linalg.norm(plate[1] - plate[0]) / IN)
+    assert 0.05 < moved < 0.2   # measured 0.12 in (docs/spin.md), against a ball 2.9 in across
+
+
+def test_the_device_motor_stays_in_its_envelope_and_under_its_winding_limit(ff):
+    from pitchbot.arm import drives
+
+    m, dev, s = ff.spin["motor"], ARM.spin_device, ff.spin_setting
+    train = dev.drive_train
+    # the spin-up runs on the peak curve (ratio 1 there); holding the spin through the throw takes far less
+    assert m["envelope_ratio"] == pytest.approx(1.0) and m["envelope_at"] == "spin-up" and m["motor"] == "premo_1C"
+    assert m["hold_torque_peak_nm"] < 0.1 * train.torque_peak
+    # the cycle: spin-up, the motion, spin-down (each to one step of its integration)
+    assert m["cycle_s"] == pytest.approx(m["spin_up_s"] + ff.duty["pitch_duration_s"] + m["spin_down_s"], abs=3e-3)
+    # the heat at the robot's sustained pitch rate (the joints'), below the device's own limit
+    assert m["pitches_per_minute"] == pytest.approx(min(ff.duty["sustained_pitches_per_minute"],
+                                                        m["sustained_pitches_per_minute"]))
+    assert m["winding_peak_c"] < m["winding_max_c"] == train.thermal.winding_max_c
+    # docs/spin.md quotes these, as measured on this plan
+    assert abs(m["winding_peak_c"] - 49) < 1 and abs(m["pitches_per_minute"] - 29.0) < 0.5
+    assert abs(m["sustained_pitches_per_minute"] - 60 / m["cycle_s"]) < 0.5   # the device alone: back-to-back
+    assert abs(m["hold_torque_peak_nm"] - 0.035) < 0.002
+    # the winding figure is the two-node model's steady cycle: a time march of 3,000 pitches reaches it
+    up, down = sd.spin_up(dev, abs(s.rate), dt=1e-3), sd.spin_down(dev, abs(s.rate), dt=1e-3)
+    grid = np.arange(ff.t[0], ff.t[-1], 1e-3)
+    hold = np.interp(grid, ff.t, np.abs(sd.hold_torque(ARM, ff.q, ff.dq, ff.ddq, s, with_ball=ff.t <= ff.t_release)))
+    torque = np.concatenate([up.motor_torque[:-1], hold, down.motor_torque[:-1]])
+    speed = np.concatenate([up.motor_speed[:-1], np.full(grid.size, dev.gear_ratio * abs(s.rate)), down.motor_speed[:-1]])
+    _, peaks = drives.campaign_temperature(train.motor, train.thermal, torque, speed, 1e-3,
+                                           np.arange(3000) * 60 / m["pitches_per_minute"])
+    assert peaks[-1] == pytest.approx(m["winding_peak_c"], abs=0.05)
+
+
+def test_a_device_motor_beyond_its_envelope_is_refused_naming_the_limit(ff):
+    # a 5e-3 kg·m² wheel (400× the shipped one): holding the spin while the hand turns needs more than the
+    # premo 1C's 1.40 N·m; its rigid mass is unchanged, so the arm's motion is the same
+    heavy = ARM.with_spin_device(wheel_inertia=5e-3)
+    with pytest.raises(SpinInfeasible, match=r"spin device's motor \(premo_1C\).*during the throw.*peak envelope.*Fix"):
+        pitchbot.plan(heavy, batter=BATTER, target=5, pitch="FF", warm_start=ff,
+                      options=pitchbot.PlanOptions(candidates=1))

@@ -243,3 +243,78 @@ def test_a_2300_rpm_four_seamer_rises_by_the_nathan_lift():
     estimate = 0.5 * a_l * ts**2 - 0.5 * G0 * (ts**2 - tn**2) - abs(v0[2]) * (ts - tn)
     assert rise == pytest.approx(estimate, rel=0.02)   # measured: 20.42 in against 20.35 in (0.35 %)
     assert 0.45 < rise < 0.60   # 18-24 in from 55 ft; the issue's "about 16 in" is Savant's pfx, from 40 ft
+
+
+def test_spin_down_is_the_constant_torque_closed_form_on_the_wheel_alone():
+    dev = ARM.spin_device
+    w_m = dev.gear_ratio * 2600 * RPM
+    J = dev.rotor_inertia + dev.wheel_inertia   # the ball has left: rotor and wheel only
+    brake = float(dev.drive_train.torque_available(w_m, braking=True))
+    # the braking curve is flat (the current limit) from standstill to this speed: checked, not assumed
+    assert float(dev.drive_train.torque_available(0.0, braking=True)) == pytest.approx(brake, rel=1e-9)
+    down = sd.spin_down(dev, 2600 * RPM)
+    assert down.time == pytest.approx(J * w_m / brake, abs=down.dt)
+    assert down.motor_speed[0] == pytest.approx(w_m) and down.motor_speed[-1] == 0.0
+    assert np.all(np.diff(down.motor_speed) <= 0) and np.all(down.motor_torque[:-1] == pytest.approx(brake))
+
+
+@pytest.mark.parametrize("with_ball", [True, False])
+def test_the_holding_torque_is_lagranges_equation_of_the_spinning_parts(with_ball):
+    # Lagrange, independent of the contact-force balance in hold_torque's docstring: with φ the rotor angle
+    # relative to the hand about â, φ̇ = −k·s, and ω_a = ω_hand·â, the spinning parts' kinetic energy about
+    # their (parallel) axles is T = ½·J_rw·(ω_a + φ̇)² + ½·I_b·(ω_a − φ̇/k)² (the ball only while held);
+    # at constant φ̇ the motor torque is d/dt ∂T/∂φ̇. ω_a(t) from finite differences of the forward
+    # kinematics along q(t) = q + q̇·t + ½·q̈·t²; ∂T/∂φ̇ by a central difference in φ̇.
+    dev = ARM.spin_device
+    s = sd.SpinSetting(2400 * RPM, 0.6, -0.3)
+    ddq = np.array([40.0, -900.0, 1500.0])
+    a3 = _axis_by_rotations(dev, s.tilt, s.gyro)
+    J_rw, I_b, k = dev.rotor_inertia + dev.wheel_inertia, dev.ball_inertia if with_ball else 0.0, dev.gear_ratio
+
+    def omega_a(t):
+        q, dq = Q + DQ * t + 0.5 * ddq * t * t, DQ + ddq * t
+        return _omega_fd(q, dq) @ (_R_hand(q) @ a3)
+
+    def p_phi(t, phidot=-k * s.rate, e=1e-3):
+        energy = lambda v: 0.5 * J_rw * (omega_a(t) + v) ** 2 + 0.5 * I_b * (omega_a(t) - v / k) ** 2  # noqa: E731
+        return (energy(phidot + e) - energy(phidot - e)) / (2 * e)
+
+    h = 1e-4
+    expected = (p_phi(h) - p_phi(-h)) / (2 * h)
+    got = sd.hold_torque(ARM, Q, DQ, ddq, s, with_ball=with_ball)
+    assert float(got) == pytest.approx(expected, rel=1e-4)
+    assert abs(expected) > 1e-3   # the hand's angular acceleration has a part along â here
+
+
+def test_a_device_motor_short_of_the_holding_torque_is_refused_naming_it():
+    # along q(t) = q + q̇·t + ½·q̈·t², a wheel of 5e-3 kg·m² needs (J_rw − I_b/k)·α_a beyond 1.40 N·m
+    heavy = ARM.with_spin_device(wheel_inertia=5e-3)
+    t = np.linspace(0.0, 0.05, 51)
+    ddq = np.array([40.0, -900.0, 1500.0])
+    q = Q + np.outer(t, DQ) + 0.5 * np.outer(t * t, ddq)
+    dq = DQ + np.outer(t, ddq)
+    s = sd.SpinSetting(2400 * RPM, 0.6, -0.3)
+    need = np.abs(sd.hold_torque(heavy, q, dq, np.tile(ddq, (t.size, 1)), s))
+    assert need.max() > heavy.spin_device.torque_peak   # the premise, from hold_torque (Lagrange-checked above)
+    with pytest.raises(sd.SpinDeviceLimit, match=r"premo_1C.*during the throw, beyond its peak envelope.*Fix"):
+        sd.duty(heavy, t, q, dq, np.tile(ddq, (t.size, 1)), np.ones(t.size, bool), s, 30.0)
+    report = sd.duty(ARM, t, q, dq, np.tile(ddq, (t.size, 1)), np.ones(t.size, bool), s, 30.0)
+    assert report["envelope_ratio"] == pytest.approx(1.0) and report["envelope_at"] == "spin-up"
+
+
+def test_winding_peak_is_the_limit_at_the_sustained_pitch_rate():
+    # identity: sustained_pitch_rate bisects for the rate whose steady cycle peaks at winding_max_c; a
+    # pitch of 0.3 s at the motor's peak torque then 0.2 s at 40 % (a cycle the motor cannot repeat back to back)
+    from pitchbot.arm import drives
+
+    train = ARM.spin_device.drive_train
+    dt = 1e-3
+    torque = np.concatenate([np.full(300, train.torque_peak), np.full(200, 0.4 * train.torque_peak)])
+    speed = np.full(torque.size, 500.0)
+    rate = drives.sustained_pitch_rate(train.motor, train.thermal, torque, speed, dt, tol=1e-6)
+    assert 0 < rate < 60 / (dt * torque.size)
+    peak = drives.winding_peak(train.motor, train.thermal, torque, speed, dt, rate)
+    assert peak == pytest.approx(train.thermal.winding_max_c, abs=0.05)
+    assert drives.winding_peak(train.motor, train.thermal, torque, speed, dt, 0.5 * rate) < peak
+    with pytest.raises(ValueError, match="faster than back-to-back"):
+        drives.winding_peak(train.motor, train.thermal, torque, speed, dt, 200.0)

@@ -15,6 +15,7 @@ verification grid (``pitchbot verify --pitch-types``) adds the 80/90/100 mph poi
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -53,7 +54,11 @@ class PitchRow:
         Zone or named target.
     measured : dict or None
         The plan's ``release_speed`` [mph], ``release_spin_rate`` [rpm], ``spin_axis`` [deg],
-        ``spin_efficiency``, ``pfx_x``, ``pfx_z`` [in], ``zone``; ``None`` if it was refused.
+        ``spin_efficiency``, ``pfx_x``, ``pfx_z`` [in], ``zone``, and the spin device's
+        ``device_envelope_ratio`` (its motor's largest torque / peak curve over the cycle),
+        ``device_winding_c`` / ``device_winding_max_c`` [°C] at ``device_pitches_per_minute``
+        and the peak ``reaction_joint_torque_nm`` (NaN without a device setting); ``None`` if
+        it was refused.
     typical : dict
         The preset's figures in the same names (:meth:`pitchbot.ball.pitch_types.PitchType.savant`).
     outside_requirements : bool
@@ -74,14 +79,17 @@ class PitchRow:
 
     @property
     def passed(self) -> bool:
-        """Planned, the preset's spin reached (rate to 1 %, axis to 1°) and, for a zone target, in that zone."""
+        """Planned, the preset's spin reached (rate to 1 %, axis to 1°), for a zone target in that zone, and the
+        device motor's winding under its limit at the robot's sustained pitch rate."""
         m = self.measured
         if m is None:
             return False
         rate = abs(m["release_spin_rate"] - self.typical["release_spin_rate"]) <= 0.01 * self.typical["release_spin_rate"]
         axis = abs((m["spin_axis"] - self.typical["spin_axis"] + 180.0) % 360.0 - 180.0) <= 1.0
         zone = not isinstance(self.target, int) or m["zone"] == self.target
-        return bool(rate and axis and zone)
+        # the device motor's winding at the robot's sustained pitch rate (NaN: no device in use)
+        heat = not m.get("device_winding_c", math.nan) > m.get("device_winding_max_c", math.nan)
+        return bool(rate and axis and zone and heat)
 
     def to_dict(self) -> dict[str, Any]:
         return {"code": self.code, "name": self.name, "hand": self.hand, "speed_mph": self.speed_mph,
@@ -97,9 +105,15 @@ def verification_speeds(code: str) -> list[float]:
 
 def _measured(p: Plan) -> dict[str, float]:
     s = p.summary
+    motor = (p.spin or {}).get("motor") or {}   # the device motor's duty (planning/planner.py: Plan.spin)
     return {"release_speed": s["release_speed"], "release_spin_rate": s["release_spin_rate"],
             "spin_axis": s["spin_axis"], "spin_efficiency": s["spin_efficiency"],
-            "pfx_x": s["pfx_x"] * FT / IN, "pfx_z": s["pfx_z"] * FT / IN, "zone": s.get("zone")}
+            "pfx_x": s["pfx_x"] * FT / IN, "pfx_z": s["pfx_z"] * FT / IN, "zone": s.get("zone"),
+            "device_envelope_ratio": motor.get("envelope_ratio", math.nan),
+            "device_winding_c": motor.get("winding_peak_c", math.nan),
+            "device_winding_max_c": motor.get("winding_max_c", math.nan),
+            "device_pitches_per_minute": motor.get("pitches_per_minute", math.nan),
+            "reaction_joint_torque_nm": max((p.spin or {}).get("reaction_joint_torque_nm", [math.nan]))}
 
 
 def plan_pitch_types(arm: Arm, *, batter: Batter, hand: str = "R", codes: Sequence[str] = PITCH_CODES,

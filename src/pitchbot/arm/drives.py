@@ -70,6 +70,7 @@ __all__ = [
     "torque_of_current",
     "voltage_row",
     "voltage_usage",
+    "winding_peak",
     "winding_steady_state",
 ]
 
@@ -629,6 +630,24 @@ def sustained_pitch_rate(motor: Motor, th: Thermal, torque: ArrayLike, speed: Ar
         else:
             hi = mid
     return lo
+
+
+def winding_peak(motor: Motor, th: Thermal, torque: ArrayLike, speed: ArrayLike, dt: float, rate: float) -> float:
+    """Hottest winding temperature [°C] of the periodic steady cycle at ``rate`` pitches per minute.
+
+    The cycle of :func:`sustained_pitch_rate` (the pitch's ``torque`` [N·m] and ``speed``
+    [rad/s] every ``dt`` [s], then rest at zero current to 60/``rate`` s), its steady state
+    solved exactly; ``inf`` on thermal runaway. At the rate :func:`sustained_pitch_rate`
+    returns this is at most ``th.winding_max_c``.
+    """
+    t, w = _check_series(torque, speed, dt)
+    if not rate > 0:
+        raise ValueError(f"rate must be > 0 pitches per minute, got {rate!r}")
+    rest = 60.0 / rate - dt * len(t)
+    if rest < -1e-9 * dt * len(t):
+        raise ValueError(f"rate {rate:g}/min is faster than back-to-back pitches ({60 / (dt * len(t)):.3g}/min)")
+    phis, psis = _pitch_maps(motor, th, t, w, dt)
+    return _peak_steady(th, phis, psis, max(rest, 0.0))
 
 
 def pitches_from_cold(motor: Motor, th: Thermal, torque: ArrayLike, speed: ArrayLike, dt: float,

@@ -43,7 +43,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -68,12 +68,16 @@ __all__ = [
     "device_axis",
     "device_spin",
     "dump_lines",
+    "duty",
     "hand_angular_velocity",
+    "hold_torque",
+    "momentum_inertia",
     "reaction_joint_torque",
     "reaction_torque",
     "read",
     "setting_for",
     "shipped_device",
+    "spin_down",
     "spin_up",
     "with_shipped_device",
 ]
@@ -311,7 +315,7 @@ def setting_for(arm: Arm, q: ArrayLike, dq: ArrayLike, omega_ball: ArrayLike) ->
 # ----------------------------------------------------------------------------- drive
 @dataclass(frozen=True)
 class SpinUp:
-    """Spinning the ball up from rest at the motor's peak envelope.
+    """Spinning the ball up from rest (or the wheel down to rest) at the motor's peak envelope.
 
     Attributes
     ----------
@@ -346,47 +350,190 @@ def spin_up(device: SpinDevice, spin_rate: float, *, dt: float = 1e-4) -> SpinUp
     if s > device.spin_limit * (1 + 1e-12):
         raise SpinDeviceLimit(f"{s / RPM:.0f} rpm is beyond the device's {device.spin_limit / RPM:.0f} rpm "
                               "([spin_device] spin_max or the motor's speed). Fix: ask for less spin")
-    target = device.gear_ratio * s
-    J = device.motor_side_inertia
-    speeds, torques = [0.0], []
-    w = 0.0
-    while w < target:
-        torque = float(device.drive_train.torque_available(w))
+    return _ramp(device, device.motor_side_inertia, device.gear_ratio * s, dt, braking=False)
+
+
+def spin_down(device: SpinDevice, spin_rate: float, *, dt: float = 1e-4) -> SpinUp:
+    """Braking the wheel alone (the ball has left) from ``spin_rate`` [rad/s, ball] to rest at the braking peak curve.
+
+    The same integral as :func:`spin_up` with J = J_rotor + J_wheel and the drive's braking
+    curve (:meth:`pitchbot.arm.drive_train.DriveTrain.torque_available`, ``braking=True``);
+    ``motor_speed`` falls from k·s to 0 and ``motor_torque`` holds the magnitudes.
+    """
+    return _ramp(device, device.rotor_inertia + device.wheel_inertia, device.gear_ratio * abs(float(spin_rate)), dt,
+                 braking=True)
+
+
+def _ramp(device: SpinDevice, inertia: float, target: float, dt: float, *, braking: bool) -> SpinUp:
+    """Motor speed 0 → ``target`` [rad/s] (``braking``: ``target`` → 0) on ``inertia`` [kg·m²] at the peak curve.
+
+    Forward Euler at ``dt``, each step at the torque available at its starting speed.
+    """
+    speeds, torques = [0.0 if not braking else target], []
+    w, left = speeds[0], target
+    while left > 0.0:
+        torque = float(device.drive_train.torque_available(w, braking=braking))
         if torque <= 0.0:
             raise SpinDeviceLimit(f"the motor's envelope gives no torque at {w / RPM:.0f} rpm, short of the "
                                   f"{target / RPM:.0f} rpm needed. Fix: a faster motor or a smaller gear_ratio")
         torques.append(torque)
-        w = min(target, w + torque / J * dt)
-        speeds.append(w)
-    torques.append(0.0)  # holding the spin: only friction, not modelled
+        change = min(left, torque / inertia * dt)
+        left -= change
+        w = w - change if braking else w + change
+        speeds.append(0.0 if braking and left == 0.0 else (target if left == 0.0 else w))
+    torques.append(0.0)  # holding the spin (or at rest): only friction, not modelled
     n = len(speeds)
     time = (n - 1) * dt  # the last step is partial: over by less than dt
     return SpinUp(time, dt * np.arange(n, dtype=float), np.array(speeds), np.array(torques), dt)
 
 
-def reaction_torque(arm: Arm, q: ArrayLike, dq: ArrayLike, setting: SpinSetting,
-                    spin_accel: ArrayLike = 0.0) -> FloatArray:
-    """Torque the device puts on the hand, −dH/dt [N·m, Statcast frame], per sample (..., 3).
+def hold_torque(arm: Arm, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, setting: SpinSetting,
+                *, with_ball: ArrayLike = True) -> FloatArray:
+    """Motor torque about â that keeps the spin s relative to the hand while the hand turns [N·m], (...,).
 
-    dH/dt = I_s·ṡ·â + ω_hand × (I_s·s·â) (module docstring): the first term during
-    spin-up (``spin_accel`` = ṡ [rad/s²]), the gyroscopic second while the arm turns.
+    The ball and the wheel must follow the hand's angular acceleration about the spin axis,
+    α_a = â·α_hand with α_hand = J_O·q̈ + J̇_O·q̇ (d/dt(ω·â) = α·â: â turns with the hand).
+    At the contact the force on the ball, F at r_b·n̂, and −F on the wheel at −r_w·n̂ give
+    torques r_b·n̂×F and r_w·n̂×F about parallel axes, so the wheel receives the ball's torque
+    I_ball·α_a times 1/k, in the same sense. Euler's equation of wheel + rotor about the axle,
+    (J_rotor + J_wheel)·α_a = T + I_ball·α_a/k, gives
+
+        T = (J_rotor + J_wheel − I_ball/k)·α_a   (ball in the hand),   T = (J_rotor + J_wheel)·α_a   (after release),
+
+    lossless contact (its loss is (1 − η) of the small power through it). Signed about â, in
+    the sense of the motor speed −k·s·â (:func:`duty`). Friction at constant spin is not modelled.
     """
     dev = _device(arm)
     axis = np.einsum("...ij,...j->...i", _hand_rotation(arm, q), device_axis(dev, setting.tilt, setting.gyro))
-    H = dev.spinning_inertia * np.asarray(setting.rate, dtype=float)[..., None] * axis
-    dH = dev.spinning_inertia * np.asarray(spin_accel, dtype=float)[..., None] * axis \
+    qa, dqa = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+    alpha = np.einsum("...ij,...j->...i", arm.jacobian(qa)[..., 3:, :], np.asarray(ddq, dtype=float)) \
+        + np.einsum("...ij,...j->...i", arm.jacobian_dot(qa, dqa)[..., 3:, :], dqa)
+    alpha_a = np.einsum("...i,...i->...", arm.vector_to_statcast(alpha), axis)
+    rotating = dev.rotor_inertia + dev.wheel_inertia
+    inertia = np.where(np.asarray(with_ball, dtype=bool), rotating - dev.ball_inertia / dev.gear_ratio, rotating)
+    return np.asarray(inertia * alpha_a, dtype=float)
+
+
+def duty(arm: Arm, t: ArrayLike, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, held: ArrayLike,
+         setting: SpinSetting, pitches_per_minute: float | None) -> dict[str, Any]:
+    """The device motor over one pitch: its torque against the peak envelope, and its heat when repeated.
+
+    The cycle: :func:`spin_up` from rest (before the motion), :func:`hold_torque` through the
+    motion (ball ``held`` up to release, the wheel alone after), :func:`spin_down` after it
+    (the next ball is loaded at rest). Every sample's motor torque is held against the peak
+    curve of its quadrant (motoring, or braking where T·ω < 0), the drive train's own
+    :meth:`~pitchbot.arm.drive_train.DriveTrain.torque_available` as for a joint; the heat is
+    the joints' two-node model (:func:`pitchbot.arm.drives.sustained_pitch_rate`,
+    :func:`pitchbot.arm.drives.winding_peak`), the cycle resampled at the motion's step.
+
+    Parameters
+    ----------
+    arm : Arm
+        A design with a spin device.
+    t : array_like, shape (n,)
+        Sample times of the motion [s] (increasing).
+    q, dq, ddq : array_like, shape (n, 3)
+        The motion [rad], [rad/s], [rad/s²].
+    held : array_like of bool, shape (n,)
+        The ball is in the hand.
+    setting : SpinSetting
+    pitches_per_minute : float or None
+        The robot's pitch rate (the joints' sustained rate); ``None``: the device's own.
+
+    Returns
+    -------
+    dict
+        ``motor`` (catalogue key), ``spin_up_s``, ``spin_down_s``, ``cycle_s`` [s];
+        ``hold_torque_peak_nm`` [N·m]; ``envelope_ratio`` (largest |T|/available over the
+        cycle) and ``envelope_at`` ("spin-up", "throw", "spin-down"); ``sustained_pitches_per_minute``
+        (the device alone); ``pitches_per_minute`` (the rate the heat is taken at: the
+        robot's, or the device's own if slower or no rate is given); ``winding_peak_c`` and
+        ``winding_max_c`` [°C].
+
+    Raises
+    ------
+    SpinDeviceLimit
+        A sample's torque is beyond the motor's peak envelope (the message names the motor,
+        the speed, the torques and a fix).
+    """
+    from pitchbot.arm import drives
+
+    dev = _device(arm)
+    train = dev.drive_train
+    ts = np.asarray(t, dtype=float)
+    step = float(np.median(np.diff(ts)))
+    hold = hold_torque(arm, q, dq, ddq, setting, with_ball=held)
+    w_m = -dev.gear_ratio * setting.rate   # the motor turns the other way round from the ball, about â
+    up, down = spin_up(dev, abs(setting.rate)), spin_down(dev, abs(setting.rate))
+    phases = (("spin-up", up.motor_speed, up.motor_torque, False),
+              ("throw", np.full(hold.shape, abs(w_m)), np.abs(hold), hold * w_m < 0),
+              ("spin-down", down.motor_speed, down.motor_torque, True))
+    worst = (0.0, "", 0.0, 0.0, 0.0)
+    for name, speed, torque, braking in phases:
+        motoring = train.torque_available(speed)
+        avail = np.where(braking, train.torque_available(speed, braking=True), motoring)
+        ratio = torque / avail
+        k = int(np.argmax(ratio))
+        if ratio[k] > worst[0]:
+            worst = (float(ratio[k]), name, float(speed[k]), float(torque[k]), float(avail[k]))
+    if worst[0] > 1.0 + 1e-9:
+        raise SpinDeviceLimit(
+            f"the spin device's motor ({train.motor_id or 'its [spin_device] datasheet'}) needs {worst[3]:.3g} N·m at "
+            f"{worst[2] / RPM:.0f} rpm during the {worst[1]}, beyond its peak envelope of {worst[4]:.3g} N·m there. "
+            "Fix: a motor with more peak torque at that speed, a lighter wheel (wheel_inertia), or less spin")
+    # the cycle at the motion's step, for the heat (spin-up and spin-down recomputed at that step)
+    grid = np.arange(ts[0], ts[-1], step)
+    up_c, down_c = spin_up(dev, abs(setting.rate), dt=step), spin_down(dev, abs(setting.rate), dt=step)
+    torque = np.concatenate([up_c.motor_torque[:-1], np.interp(grid, ts, np.abs(hold)), down_c.motor_torque[:-1]])
+    speed = np.concatenate([up_c.motor_speed[:-1], np.full(grid.size, abs(w_m)), down_c.motor_speed[:-1]])
+    cycle = step * torque.size
+    own = drives.sustained_pitch_rate(train.motor, train.thermal, torque, speed, step)
+    rate = own if pitches_per_minute is None else min(float(pitches_per_minute), own)
+    peak = drives.winding_peak(train.motor, train.thermal, torque, speed, step, rate) if rate > 0 else math.inf
+    return {"motor": train.motor_id, "spin_up_s": up.time, "spin_down_s": down.time, "cycle_s": cycle,
+            "hold_torque_peak_nm": float(np.max(np.abs(hold))), "envelope_ratio": worst[0], "envelope_at": worst[1],
+            "sustained_pitches_per_minute": own, "pitches_per_minute": rate,
+            "winding_peak_c": peak, "winding_max_c": train.thermal.winding_max_c}
+
+
+def momentum_inertia(device: SpinDevice, *, with_ball: bool = True) -> float:
+    """Net angular momentum of the spinning parts per unit device spin s [kg·m²].
+
+    With the ball in the hand, I_s = I_ball − k·(J_rotor + J_wheel) (:attr:`SpinDevice.spinning_inertia`);
+    after release the wheel and rotor keep turning at k·s the other way: −k·(J_rotor + J_wheel).
+    """
+    wheel = -device.gear_ratio * (device.rotor_inertia + device.wheel_inertia)
+    return device.spinning_inertia if with_ball else wheel
+
+
+def reaction_torque(arm: Arm, q: ArrayLike, dq: ArrayLike, setting: SpinSetting,
+                    spin_accel: ArrayLike = 0.0, *, with_ball: ArrayLike = True) -> FloatArray:
+    """Torque the device puts on the hand, −dH/dt [N·m, Statcast frame], per sample (..., 3).
+
+    dH/dt = I·ṡ·â + ω_hand × (I·s·â) (module docstring; Euler's equation for a rotor carried
+    by a turning body, Greenwood, *Principles of Dynamics*, 2nd ed., 1988, §8.4): the first
+    term during spin-up (``spin_accel`` = ṡ [rad/s²]), the gyroscopic second while the arm
+    turns. I = :func:`momentum_inertia`, with the ball where ``with_ball`` (bool, or per
+    sample (...,)) and the wheel alone after release.
+    """
+    dev = _device(arm)
+    axis = np.einsum("...ij,...j->...i", _hand_rotation(arm, q), device_axis(dev, setting.tilt, setting.gyro))
+    inertia = np.where(np.asarray(with_ball, dtype=bool), momentum_inertia(dev), momentum_inertia(dev, with_ball=False))
+    H = (inertia * np.asarray(setting.rate, dtype=float))[..., None] * axis
+    dH = (inertia * np.asarray(spin_accel, dtype=float))[..., None] * axis \
         + np.cross(hand_angular_velocity(arm, q, dq), H)
     return -dH
 
 
 def reaction_joint_torque(arm: Arm, q: ArrayLike, dq: ArrayLike, setting: SpinSetting,
-                          spin_accel: ArrayLike = 0.0) -> FloatArray:
+                          spin_accel: ArrayLike = 0.0, *, with_ball: ArrayLike = True) -> FloatArray:
     """Extra joint torques the motors supply against the device's reaction, J_Oᵀ·dH/dt [N·m], (..., 3).
 
     By virtual work: a torque τ_h the hand exerts costs τ = J_O(q)ᵀ·τ_h at the joints
-    (Siciliano §3.8.1), both in the base frame.
+    (Siciliano §3.8.1), both in the base frame. The planner adds these to its inverse
+    dynamics (:func:`pitchbot.planning.planner.plan`, ``with_ball`` up to release).
     """
-    tau_hand = arm.vector_from_statcast(-reaction_torque(arm, q, dq, setting, spin_accel))
+    tau_hand = arm.vector_from_statcast(-reaction_torque(arm, q, dq, setting, spin_accel, with_ball=with_ball))
     return np.einsum("...ji,...j->...i", arm.jacobian(q)[..., 3:, :], tau_hand)
 
 

@@ -749,15 +749,24 @@ def _timing_rows(arm: Arm, release: _Release) -> tuple[FloatArray, FloatArray]:
 # ---------------------------------------------------------------------------------------
 # Checking a motion, and what it asks of the drives
 # ---------------------------------------------------------------------------------------
-def _sample(arm: Arm, traj: PiecewiseQuintic, t_release: float, rate: float
+def _sample(arm: Arm, traj: PiecewiseQuintic, t_release: float, rate: float, setting: SpinSetting | None = None
             ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Sample the motion at ``rate`` (plus the release instant and the end) with the verified dynamics."""
+    """Sample the motion at ``rate`` (plus the release instant and the end) with the verified dynamics.
+
+    With a spin ``setting`` the joint torques carry the spinning device's gyroscopic reaction
+    J_Oᵀ·(ω_hand × H) (:func:`pitchbot.arm.spin_device.reaction_joint_torque`: ball and wheel up
+    to release, the wheel alone after), so every check and report of the plan sees it.
+    """
     t = np.unique(np.concatenate([np.arange(0.0, traj.duration, 1.0 / rate), [t_release, traj.duration]]))
     q, dq, ddq = traj(t)
     held = t <= t_release  # the ball is on the tip up to and including the release instant
     tau = np.empty_like(q)
     tau[held] = arm.inverse_dynamics(q[held], dq[held], ddq[held], with_ball=True)
     tau[~held] = arm.inverse_dynamics(q[~held], dq[~held], ddq[~held], with_ball=False)
+    if setting is not None:
+        from pitchbot.arm import spin_device as sd
+
+        tau += sd.reaction_joint_torque(arm, q, dq, setting, with_ball=held)
     return t, q, dq, ddq, tau, arm.motor_torque(tau, dq)
 
 
@@ -1127,8 +1136,15 @@ def plan(arm: Arm, *, batter: Batter, target: int | str | tuple[float, float], s
             # IPOPT ran out of time or iterations, not into a limit: go on from where it stopped, once
             sol = ocp.solve(release.q, release.dq, timing, guess=sol.guess)
         traj = PiecewiseQuintic(sol.breaks, sol.coefficients)
-        samples = _sample(arm, traj, float(sol.durations[0]), options.sample_rate)
+        samples = _sample(arm, traj, float(sol.durations[0]), options.sample_rate, release.setting)
         found = _worst_violation(arm, *samples[1:4], samples[5], options)
+        if found is None and sol.success and release.setting is not None:
+            try:  # the device motor through the pitch: its peak envelope (the heat is reported)
+                _device_duty(arm, samples, float(sol.durations[0]), release.setting)
+            except SpinDeviceLimit as exc:
+                spin_failure = spin_failure or exc
+                tried.append(f"the spin device ({exc})")
+                continue
         if found is None and sol.success:
             return _build_plan(arm, batter, target, speed_mph, spin_arr, ball, env, options, release, timing,
                                sol, samples, spin_request)
@@ -1235,21 +1251,35 @@ def _build_plan(arm: Arm, batter: Batter, target: int | str | tuple[float, float
         },
         design_toml=arm.to_toml(),
         extras={"guess": sol.guess.tolist(), "solver_status": sol.status},
-        batter=batter, ball=ball, env=env, spin=_spin_record(arm, release, spin, spin_request, t <= rel.t, q, dq),
+        batter=batter, ball=ball, env=env,
+        spin=_spin_record(arm, release, spin, spin_request, samples, rel.t, duty.get("sustained_pitches_per_minute")),
     )
 
 
+def _device_duty(arm: Arm, samples: tuple[FloatArray, ...], t_release: float, setting: SpinSetting,
+                 pitches_per_minute: float | None = None) -> dict[str, Any]:
+    """The device motor over the sampled motion (:func:`pitchbot.arm.spin_device.duty`; raises SpinDeviceLimit)."""
+    from pitchbot.arm import spin_device as sd
+
+    t, q, dq, ddq = samples[:4]
+    return sd.duty(arm, t, q, dq, ddq, t <= t_release, setting, pitches_per_minute)
+
+
 def _spin_record(arm: Arm, release: _Release, spin: FloatArray | None, request: SpinRequest | None,
-                 held: NDArray[np.bool_], q: FloatArray, dq: FloatArray) -> dict[str, Any]:
+                 samples: tuple[FloatArray, ...], t_release: float, pitches_per_minute: float | None
+                 ) -> dict[str, Any]:
     """:attr:`Plan.spin`: the spin's source, its parts at release, and what the device must do.
 
     The device's setup before the motion (from rest): spin-up at the motor's peak envelope
     (:func:`pitchbot.arm.spin_device.spin_up`) and the gimbal from zero, |θ|/tilt_rate and
-    |γ|/gyro_rate at once. Its reaction on the arm during the wind-up, the gyroscopic
-    J_Oᵀ·(ω_hand × H) of :func:`pitchbot.arm.spin_device.reaction_joint_torque`, is reported
-    (peak per joint over the samples ``held``, ball in the hand), not added to the planned
-    torques: well under 1 N·m against joint torques of kN·m (docs/spin.md).
+    |γ|/gyro_rate at once. Its reaction on the arm, the gyroscopic J_Oᵀ·(ω_hand × H) of
+    :func:`pitchbot.arm.spin_device.reaction_joint_torque`, is in the planned torques
+    (``_sample``); its peak per joint over the samples with the ball in the hand is reported.
+    ``motor``: the device motor's duty (:func:`pitchbot.arm.spin_device.duty`) at the
+    joints' sustained pitch rate ``pitches_per_minute``.
     """
+    t, q, dq = samples[:3]
+    held = t <= t_release
     from pitchbot.arm import spin_device as sd
     from pitchbot.ball.statcast import savant_spin
 
@@ -1272,6 +1302,7 @@ def _spin_record(arm: Arm, release: _Release, spin: FloatArray | None, request: 
             "spin_up_s": sd.spin_up(dev, abs(s.rate)).time,
             "gimbal_s": max(abs(s.tilt) / dev.tilt_rate, abs(s.gyro) / dev.gyro_rate),
             "reaction_joint_torque_nm": np.max(np.abs(tau), axis=0).tolist(),
+            "motor": _device_duty(arm, samples, t_release, s, pitches_per_minute),
         })
     if request is not None and request.pitch is not None:
         from pitchbot.ball.pitch_types import pitch_type

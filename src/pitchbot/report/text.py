@@ -259,7 +259,13 @@ def _spin_lines(plan: Any) -> list[str]:
         lines.append(f"  spin device: {sp['device_rpm']:.0f} of {sp['device_limit_rpm']:.0f} rpm, tilt "
                      f"{math.degrees(st['tilt']):+.1f}°, gyro {math.degrees(st['gyro']):+.1f}°; set before the motion "
                      f"(spin-up {sp['spin_up_s'] * 1000:.0f} ms, gimbal {sp['gimbal_s'] * 1000:.0f} ms); reaction on "
-                     f"the joints ≤ {max(sp['reaction_joint_torque_nm']):.2f} N·m")
+                     f"the joints ≤ {max(sp['reaction_joint_torque_nm']):.2f} N·m (in the planned torques)")
+        mo = sp.get("motor")
+        if mo:
+            lines.append(f"  spin device motor ({mo['motor']}): peak {mo['envelope_ratio']:.2f}× its envelope "
+                         f"({mo['envelope_at']}), holding the spin through the throw ≤ {mo['hold_torque_peak_nm']:.3f} N·m; "
+                         f"winding {mo['winding_peak_c']:.0f} °C of {mo['winding_max_c']:.0f} °C at "
+                         f"{mo['pitches_per_minute']:.1f} pitches/min (its own limit {mo['sustained_pitches_per_minute']:.0f}/min)")
     return lines
 
 
