@@ -90,3 +90,8 @@ def test_the_verification_matrix_passes_a_preset_only_with_its_spin_and_zone():
 
     off = dataclasses.replace(rows[0], measured={**rows[0].measured, "spin_axis": rows[0].typical["spin_axis"] + 2.0})
     assert not off.passed and "FAIL" in pitch_type_matrix([off])
+    # so is one whose spin device motor's winding passes its limit at the robot's sustained pitch rate
+    m = rows[0].measured
+    assert m["device_winding_c"] < m["device_winding_max_c"] and m["device_envelope_ratio"] <= 1.0 + 1e-9
+    hot = dataclasses.replace(rows[0], measured={**m, "device_winding_c": m["device_winding_max_c"] + 1.0})
+    assert not hot.passed and "FAIL" in pitch_type_matrix([hot])

@@ -414,6 +414,11 @@ def test_the_device_motor_stays_in_its_envelope_and_under_its_winding_limit(ff):
     _, peaks = drives.campaign_temperature(train.motor, train.thermal, torque, speed, 1e-3,
                                            np.arange(3000) * 60 / m["pitches_per_minute"])
     assert peaks[-1] == pytest.approx(m["winding_peak_c"], abs=0.05)
+    # and the plan's report says it
+    from pitchbot.report.text import plan_report
+
+    assert "spin device motor (premo_1C): peak 1.00× its envelope (spin-up)" in plan_report(ff, ARM)
+    assert f"winding {m['winding_peak_c']:.0f} °C of 140 °C at {m['pitches_per_minute']:.1f} pitches/min" in plan_report(ff, ARM)
 
 
 def test_a_device_motor_beyond_its_envelope_is_refused_naming_the_limit(ff):
