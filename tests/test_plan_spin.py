@@ -303,6 +303,9 @@ def test_a_sinker_to_the_far_corner_is_beyond_joint_1s_motor():
         pitchbot.plan(ARM, batter=BATTER, target=3, pitch="SI", speed_mph=90.0)
     assert (err.value.joint, err.value.limit) == (1, "motor torque") and err.value.required > err.value.available
     assert "gear ratio" in err.value.fix
+    # docs/spin.md quotes it: 2.7 % over joint 1's 74.16 N·m peak at the motor (the TP300 at ratio 10)
+    assert err.value.available == pytest.approx(ARM.torque_peak_motor[0], rel=1e-6)
+    assert 1.02 < err.value.required / err.value.available < 1.035
 
 
 def test_a_preset_speed_outside_the_requirement_says_which_speed_to_give():
