@@ -415,7 +415,7 @@ def hold_torque(arm: Arm, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, setting: 
 
 
 def duty(arm: Arm, t: ArrayLike, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, held: ArrayLike,
-         setting: SpinSetting, pitches_per_minute: float | None) -> dict[str, Any]:
+         setting: SpinSetting, pitches_per_minute: float | None, *, heat: bool = True) -> dict[str, Any]:
     """The device motor over one pitch: its torque against the peak envelope, and its heat when repeated.
 
     The cycle: :func:`spin_up` from rest (before the motion), :func:`hold_torque` through the
@@ -439,6 +439,9 @@ def duty(arm: Arm, t: ArrayLike, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, he
     setting : SpinSetting
     pitches_per_minute : float or None
         The robot's pitch rate (the joints' sustained rate); ``None``: the device's own.
+    heat : bool
+        ``False``: the envelope check alone (the planner's, per candidate motion); the heat
+        keys are then absent.
 
     Returns
     -------
@@ -481,6 +484,10 @@ def duty(arm: Arm, t: ArrayLike, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, he
             f"the spin device's motor ({train.motor_id or 'its [spin_device] datasheet'}) needs {worst[3]:.3g} N·m at "
             f"{worst[2] / RPM:.0f} rpm during the {worst[1]}, beyond its peak envelope of {worst[4]:.3g} N·m there. "
             "Fix: a motor with more peak torque at that speed, a lighter wheel (wheel_inertia), or less spin")
+    envelope = {"motor": train.motor_id, "spin_up_s": up.time, "spin_down_s": down.time,
+                "hold_torque_peak_nm": float(np.max(np.abs(hold))), "envelope_ratio": worst[0], "envelope_at": worst[1]}
+    if not heat:
+        return envelope
     # the cycle at the motion's step, for the heat (spin-up and spin-down recomputed at that step)
     grid = np.arange(ts[0], ts[-1], step)
     up_c, down_c = spin_up(dev, abs(setting.rate), dt=step), spin_down(dev, abs(setting.rate), dt=step)
@@ -490,9 +497,7 @@ def duty(arm: Arm, t: ArrayLike, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, he
     own = drives.sustained_pitch_rate(train.motor, train.thermal, torque, speed, step)
     rate = own if pitches_per_minute is None else min(float(pitches_per_minute), own)
     peak = drives.winding_peak(train.motor, train.thermal, torque, speed, step, rate) if rate > 0 else math.inf
-    return {"motor": train.motor_id, "spin_up_s": up.time, "spin_down_s": down.time, "cycle_s": cycle,
-            "hold_torque_peak_nm": float(np.max(np.abs(hold))), "envelope_ratio": worst[0], "envelope_at": worst[1],
-            "sustained_pitches_per_minute": own, "pitches_per_minute": rate,
+    return {**envelope, "cycle_s": cycle, "sustained_pitches_per_minute": own, "pitches_per_minute": rate,
             "winding_peak_c": peak, "winding_max_c": train.thermal.winding_max_c}
 
 

@@ -1140,7 +1140,7 @@ def plan(arm: Arm, *, batter: Batter, target: int | str | tuple[float, float], s
         found = _worst_violation(arm, *samples[1:4], samples[5], options)
         if found is None and sol.success and release.setting is not None:
             try:  # the device motor through the pitch: its peak envelope (the heat is reported)
-                _device_duty(arm, samples, float(sol.durations[0]), release.setting)
+                _device_duty(arm, samples, float(sol.durations[0]), release.setting, heat=False)
             except SpinDeviceLimit as exc:
                 spin_failure = spin_failure or exc
                 tried.append(f"the spin device ({exc})")
@@ -1257,12 +1257,12 @@ def _build_plan(arm: Arm, batter: Batter, target: int | str | tuple[float, float
 
 
 def _device_duty(arm: Arm, samples: tuple[FloatArray, ...], t_release: float, setting: SpinSetting,
-                 pitches_per_minute: float | None = None) -> dict[str, Any]:
+                 pitches_per_minute: float | None = None, *, heat: bool = True) -> dict[str, Any]:
     """The device motor over the sampled motion (:func:`pitchbot.arm.spin_device.duty`; raises SpinDeviceLimit)."""
     from pitchbot.arm import spin_device as sd
 
     t, q, dq, ddq = samples[:4]
-    return sd.duty(arm, t, q, dq, ddq, t <= t_release, setting, pitches_per_minute)
+    return sd.duty(arm, t, q, dq, ddq, t <= t_release, setting, pitches_per_minute, heat=heat)
 
 
 def _spin_record(arm: Arm, release: _Release, spin: FloatArray | None, request: SpinRequest | None,

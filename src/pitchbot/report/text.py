@@ -259,7 +259,7 @@ def _spin_lines(plan: Any) -> list[str]:
         lines.append(f"  spin device: {sp['device_rpm']:.0f} of {sp['device_limit_rpm']:.0f} rpm, tilt "
                      f"{math.degrees(st['tilt']):+.1f}°, gyro {math.degrees(st['gyro']):+.1f}°; set before the motion "
                      f"(spin-up {sp['spin_up_s'] * 1000:.0f} ms, gimbal {sp['gimbal_s'] * 1000:.0f} ms); reaction on "
-                     f"the joints ≤ {max(sp['reaction_joint_torque_nm']):.2f} N·m (in the planned torques)")
+                     f"the joints ≤ {max(sp['reaction_joint_torque_nm']):.2f} N·m with the ball in the hand (in the planned torques)")
         mo = sp.get("motor")
         if mo:
             lines.append(f"  spin device motor ({mo['motor']}): peak {mo['envelope_ratio']:.2f}× its envelope "
