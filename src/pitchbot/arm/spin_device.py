@@ -26,14 +26,18 @@ the gyro part of ω_hand counting as gyro spin like any other.
 Drive: the wheel (radius r_w) rolls on the ball (radius r_b) without slip, so the motor
 turns at k·|s| with k = r_b/r_w (``gear_ratio``), the other way round from the ball. The
 motor + drive are drive-catalogue parts read exactly as a joint's (:mod:`pitchbot.arm.drive_train`):
-the peak envelope sets the spin-up time, the thermal model its heat.
+the peak envelope sets the spin-up time, the thermal model its heat. :func:`duty` holds the
+motor's cycle per pitch (:func:`spin_up`, :func:`hold_torque` through the motion,
+:func:`spin_down`) against its peak curve and gives its winding temperature at a pitch rate.
 
 Reactions on the arm: the spinning parts carry H = I_s·s·â with the signed net inertia
 I_s = I_ball − k·(J_rotor + J_wheel) (the wheel counter-rotates), so the hand must supply
 dH/dt = I_s·ṡ·â + ω_hand × H (Euler's equation for a rotor whose axis turns with the
 hand; e.g. Greenwood, *Principles of Dynamics*, 2nd ed., 1988, §8.4): the first term
-during spin-up, the gyroscopic second during the throw. The device's rigid mass and
-inertia join link 3 in :meth:`pitchbot.arm.design.Arm.params`.
+during spin-up, the gyroscopic second during the throw (after release the wheel's alone,
+:func:`momentum_inertia`). The planner adds the gyroscopic joint torques to its inverse
+dynamics. The device's rigid mass and inertia join link 3 in
+:meth:`pitchbot.arm.design.Arm.params`.
 
 Pure maths on the design's frozen dataclasses; errors name the design key and the fix.
 """
