@@ -240,8 +240,8 @@ def arm_to_urdf(arm: Arm, *, name: str | None = None, with_ball: bool = True, wo
     --------
     >>> from pitchbot.arm.design import Arm
     >>> text = arm_to_urdf(Arm.default())
-    >>> text.count("<joint "), text.count("<transmission ")
-    (16, 3)
+    >>> text.count("<joint "), text.count("<transmission ")  # 3 revolute, 11 fixed (one the spin device), 3 in transmissions
+    (17, 3)
     """
     offsets = dh_offsets(arm.a2, arm.a3)
     dq_max, effort = arm.dq_max, arm.torque_peak_joint
