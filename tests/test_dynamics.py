@@ -94,6 +94,45 @@ def test_single_state_fast_path_matches_batch():
     close(dyn.mass_matrix(P, [0, 1, 2]), dyn.mass_matrix(P, np.array([0.0, 1.0, 2.0])), 1e-14)
 
 
+@pytest.mark.skipif(not dyn.HAVE_NUMBA, reason="the one-state kernels are numba's")
+def test_one_state_kernels_equal_the_batch_kernels_on_a_prepared_model():
+    # expected: the batch kernels over the same 200 states (another loop over the same generated
+    # expressions, vectorised, with reassociated sums): equal to 1e-12 of the quantity's size
+    rng = np.random.default_rng(23)
+    M = dyn.DynamicsModel(random_params(rng))
+    q, dq, x = rng.uniform(-4, 4, (3, 200, 3)) * [[[1.0]], [[10.0]], [[100.0]]]
+    q[0] = 0.0  # q = 0 and dq = 0: sign(0) = 0 in both
+    dq[1] = 0.0
+    for friction in (True, False):
+        tau = dyn.inverse_dynamics(M, q, dq, x, friction=friction)
+        ddq = dyn.forward_dynamics(M, q, dq, x, friction=friction)
+        for n in range(len(q)):
+            close(dyn.inverse_dynamics(M, q[n], dq[n], x[n], friction=friction), tau[n], 1e-12)
+            close(dyn.forward_dynamics(M, q[n], dq[n], x[n], friction=friction), ddq[n], 1e-12)
+    B, g = dyn.mass_matrix(M, q), dyn.gravity_torque(M, q)
+    for n in range(len(q)):
+        close(dyn.mass_matrix(M, q[n]), B[n], 1e-12)
+        close(dyn.gravity_torque(M, q[n]), g[n], 1e-12)
+    # what the one-state kernels refuse takes the general path: same numbers, or its clear error
+    v = q[3]
+    strided = np.repeat(v, 2)[::2]
+    readonly = v.copy()
+    readonly.setflags(write=False)
+    for other in (strided, readonly, v.astype(">f8"), v.astype(np.float32), list(v), v[None]):
+        rows = np.array(other, dtype=float).reshape(-1, 3)
+        close(dyn.mass_matrix(M, other), dyn.mass_matrix(M, rows).reshape(np.shape(other) + (3,)), 1e-12)
+        close(dyn.inverse_dynamics(M, other, dq[3], x[3]),
+              dyn.inverse_dynamics(M, rows, dq[3:4], x[3:4]).reshape(np.shape(other)), 1e-12)
+    close(dyn.mass_matrix(M, np.array([0, 1, 2])), dyn.mass_matrix(M, np.array([[0.0, 1.0, 2.0]]))[0], 1e-12)
+    for bad in (np.zeros(4), np.zeros(2), np.zeros((3, 1)), np.zeros(())):
+        with pytest.raises(ValueError, match=r"expected shape \(\.\.\., 3\)"):
+            dyn.mass_matrix(M, bad)
+        with pytest.raises(ValueError, match=r"expected shape \(\.\.\., 3\)"):
+            dyn.inverse_dynamics(M, np.zeros(3), bad, np.zeros(3))
+    with pytest.raises(ValueError, match="wrap the angles"):
+        dyn.forward_dynamics(M, np.array([0.0, 2e5, 0.0]), np.zeros(3), np.zeros(3))
+
+
 def test_numba_and_numpy_backends_agree_on_a_batch():
     # expected: the numpy backend (np.sin/np.cos, np.linalg.solve) on the same generated expressions
     if not dyn.HAVE_NUMBA:

@@ -15,8 +15,8 @@ Public names, for code that composes its own compiled loops (e.g.
 :mod:`pitchbot.throwing.sim`): ``lumped_parameters``; the per-state expressions
 ``*_terms`` (plain Python, any scalar type) and, with numba, their compiled twins
 ``*_terms_jit``; ``sincos``, ``sign``, ``ldl_solve`` (compiled with numba); the one-state
-kernels ``*_one`` and the batch kernels ``*_kernel`` (numba only); ``N_LUMPED``,
-``MAX_ANGLE``, ``HAVE_NUMBA``.
+kernels ``*_one`` and ``*_into``, ``single_state_kernels`` and the batch kernels ``*_kernel``
+(numba only); ``N_LUMPED``, ``MAX_ANGLE``, ``HAVE_NUMBA``.
 """
 # ruff: noqa
 
@@ -401,8 +401,9 @@ if HAVE_NUMBA:
     inverse_dynamics_terms_jit = _jit(inverse_dynamics_terms)
     forward_terms_jit = _jit(forward_terms)
 
-    # One state: (3,) arrays in, a new (3,) or (3, 3) array out. Python-side overhead is
-    # what a single call costs, so these skip the batch machinery.
+    # One state: (3,) arrays in. ``*_into`` write into a caller's array (for calls from
+    # Python: boxing a new array costs more than the caller's np.empty), ``*_one`` return a
+    # new one (for compiled callers such as pitchbot.throwing.sim).
     @_jit
     def _trig_one(q):
         if abs(q[1]) > MAX_ANGLE or abs(q[2]) > MAX_ANGLE:
@@ -413,10 +414,15 @@ if HAVE_NUMBA:
         return c2, s2, c3, s3
 
     @_jit
-    def mass_matrix_one(pn, q):
+    def mass_matrix_into(pn, q, out):
+        """B of one state into out (3, 3); pn holds at least the N_LUMPED lumped parameters.
+
+        Returns False, touching nothing, unless q has length 3.
+        """
+        if q.shape[0] != 3:
+            return False
         c2, s2, c3, s3 = _trig_one(q)
         b11, b12, b13, b22, b23, b33 = mass_matrix_terms_jit(pn, c2, s2, c3, s3)
-        out = np.empty((3, 3))
         out[0, 0] = b11
         out[0, 1] = b12
         out[0, 2] = b13
@@ -426,41 +432,107 @@ if HAVE_NUMBA:
         out[2, 0] = b13
         out[2, 1] = b23
         out[2, 2] = b33
+        return True
+
+    @_jit
+    def mass_matrix_one(pn, q):
+        out = np.empty((3, 3))
+        mass_matrix_into(pn, q, out)
         return out
 
     @_jit
-    def gravity_one(pn, q):
+    def gravity_into(pn, q, out):
+        """g of one state into out (3,); False unless q has length 3."""
+        if q.shape[0] != 3:
+            return False
         c2, s2, c3, s3 = _trig_one(q)
         g1, g2, g3 = gravity_terms_jit(pn, c2, s2, c3, s3)
-        out = np.empty(3)
         out[0] = g1
         out[1] = g2
         out[2] = g3
+        return True
+
+    @_jit
+    def gravity_one(pn, q):
+        out = np.empty(3)
+        gravity_into(pn, q, out)
         return out
 
     @_jit
-    def inverse_dynamics_one(pn, q, dq, ddq, viscous, coulomb):
+    def _inverse_dynamics_write(pn, q, dq, ddq, viscous, coulomb, out):
         c2, s2, c3, s3 = _trig_one(q)
         t1, t2, t3 = inverse_dynamics_terms_jit(pn, c2, s2, c3, s3, dq[0], dq[1], dq[2], ddq[0], ddq[1], ddq[2])
-        out = np.empty(3)
         out[0] = t1 + viscous[0] * dq[0] + coulomb[0] * sign(dq[0])
         out[1] = t2 + viscous[1] * dq[1] + coulomb[1] * sign(dq[1])
         out[2] = t3 + viscous[2] * dq[2] + coulomb[2] * sign(dq[2])
+
+    @_jit
+    def inverse_dynamics_into(pf, q, dq, ddq, out):
+        """τ of one state into out (3,); pf = lumped ‖ viscous ‖ coulomb, shape (N_LUMPED + 6,).
+
+        Returns False, touching nothing, unless q, dq and ddq have length 3.
+        """
+        if q.shape[0] != 3 or dq.shape[0] != 3 or ddq.shape[0] != 3:
+            return False
+        _inverse_dynamics_write(pf, q, dq, ddq, pf[N_LUMPED:N_LUMPED + 3], pf[N_LUMPED + 3:], out)
+        return True
+
+    @_jit
+    def inverse_dynamics_one(pn, q, dq, ddq, viscous, coulomb):
+        out = np.empty(3)
+        _inverse_dynamics_write(pn, q, dq, ddq, viscous, coulomb, out)
         return out
 
     @_jit
-    def forward_dynamics_one(pn, q, dq, tau, viscous, coulomb):
+    def _forward_dynamics_write(pn, q, dq, tau, viscous, coulomb, out):
         c2, s2, c3, s3 = _trig_one(q)
         b11, b12, b13, b22, b23, b33, h1, h2, h3 = forward_terms_jit(pn, c2, s2, c3, s3, dq[0], dq[1], dq[2])
         r1 = tau[0] - h1 - viscous[0] * dq[0] - coulomb[0] * sign(dq[0])
         r2 = tau[1] - h2 - viscous[1] * dq[1] - coulomb[1] * sign(dq[1])
         r3 = tau[2] - h3 - viscous[2] * dq[2] - coulomb[2] * sign(dq[2])
         x1, x2, x3 = ldl_solve(b11, b12, b13, b22, b23, b33, r1, r2, r3)
-        out = np.empty(3)
         out[0] = x1
         out[1] = x2
         out[2] = x3
+
+    @_jit
+    def forward_dynamics_into(pf, q, dq, tau, out):
+        """q̈ of one state into out (3,); pf and the return value as in inverse_dynamics_into."""
+        if q.shape[0] != 3 or dq.shape[0] != 3 or tau.shape[0] != 3:
+            return False
+        _forward_dynamics_write(pf, q, dq, tau, pf[N_LUMPED:N_LUMPED + 3], pf[N_LUMPED + 3:], out)
+        return True
+
+    @_jit
+    def forward_dynamics_one(pn, q, dq, tau, viscous, coulomb):
+        out = np.empty(3)
+        _forward_dynamics_write(pn, q, dq, tau, viscous, coulomb, out)
         return out
+
+    def single_state_kernels():
+        """The ``*_into`` kernels, compiled for one signature and closed to any other.
+
+        Returns (mass_matrix_into, gravity_into, inverse_dynamics_into,
+        forward_dynamics_into). Their one signature: a read-only C-contiguous float64
+        parameter vector, 1-D float64 states of any layout (writable ones convert), a
+        C-contiguous float64 output. Any other argument (another dtype or byte order, a
+        list, a 2-D array) raises TypeError in numba's dispatcher, so a caller can try the
+        fast call and fall back to its general path; a wrong length returns False. Compiles
+        on the first call (or loads numba's disk cache); later calls return at once.
+        """
+        f8 = _numba.types.float64
+        par = _numba.types.Array(f8, 1, "C", readonly=True)
+        state = _numba.types.Array(f8, 1, "A", readonly=True)
+        vec = _numba.types.Array(f8, 1, "C")
+        kernels = ((mass_matrix_into, (par, state, _numba.types.Array(f8, 2, "C"))),
+                   (gravity_into, (par, state, vec)),
+                   (inverse_dynamics_into, (par, state, state, state, vec)),
+                   (forward_dynamics_into, (par, state, state, state, vec)))
+        for kernel, sig in kernels:
+            if not kernel.signatures:
+                kernel.compile(sig)
+                kernel.disable_compile()
+        return tuple(k for k, _ in kernels)
 
     @_jit
     def _trig_block(q, n0, n1, t):

@@ -131,6 +131,9 @@ class DynamicsModel:
         Joint friction coefficients [N·m·s/rad], [N·m].
     lumped_rows, viscous_rows, coulomb_rows : ndarray, shape (prod P or 1, ·)
         The same, C-contiguous with the batch flattened: what compiled loops take.
+    packed, packed_rigid : ndarray, shape (*P, N_LUMPED + 6)
+        lumped ‖ viscous ‖ coulomb in one read-only row (``packed_rigid``: friction zero), what
+        the one-state kernels :func:`pitchbot.arm.closed_form.inverse_dynamics_into` take.
 
     Raises
     ------
@@ -152,11 +155,14 @@ class DynamicsModel:
     """
 
     __slots__ = (
+        "_kernels",
         "batch_shape",
         "coulomb",
         "coulomb_rows",
         "lumped",
         "lumped_rows",
+        "packed",
+        "packed_rigid",
         "params",
         "single",
         "viscous",
@@ -170,7 +176,10 @@ class DynamicsModel:
     lumped_rows: FloatArray
     viscous_rows: FloatArray
     coulomb_rows: FloatArray
+    packed: FloatArray
+    packed_rigid: FloatArray
     single: bool  # one design and numba present: (3,) states take the one-state kernels
+    _kernels: tuple | None  # closed_form.single_state_kernels(), fetched on the first one-state call
 
     def __init__(self, params: ArmParams) -> None:
         if not isinstance(params, ArmParams):
@@ -211,9 +220,12 @@ class DynamicsModel:
         p = np.ascontiguousarray(np.broadcast_to(p, shape + (cf.N_LUMPED,)))
         visc = np.ascontiguousarray(np.broadcast_to(np.asarray(params.viscous, float), shape + (3,)))
         coul = np.ascontiguousarray(np.broadcast_to(np.asarray(params.coulomb, float), shape + (3,)))
-        for a in (p, visc, coul):
+        packed = np.concatenate([p, visc, coul], axis=-1)
+        rigid = np.concatenate([p, np.zeros(shape + (6,))], axis=-1)
+        for a in (p, visc, coul, packed, rigid):
             a.setflags(write=False)
         values = {"params": params, "batch_shape": shape, "lumped": p, "viscous": visc, "coulomb": coul,
+                  "packed": packed, "packed_rigid": rigid, "_kernels": None,
                   "lumped_rows": p.reshape(-1, cf.N_LUMPED), "viscous_rows": visc.reshape(-1, 3),
                   "coulomb_rows": coul.reshape(-1, 3), "single": shape == () and HAVE_NUMBA}
         for k, v in values.items():
@@ -242,10 +254,18 @@ def prepare(params: Model) -> DynamicsModel:
 
 
 _ZERO3 = np.zeros((1, 3))
-_ZERO = np.zeros(3)
 _S3 = (3,)
+_S33 = (3, 3)
 _ND = np.ndarray
 _DM = DynamicsModel
+_empty = np.empty
+
+
+def _bind_kernels(prep: DynamicsModel) -> tuple:
+    """The one-state kernels of closed_form.single_state_kernels, held by the model after its first call."""
+    k = cf.single_state_kernels()
+    object.__setattr__(prep, "_kernels", k)
+    return k
 
 
 def _flat(arr: FloatArray, shape: tuple[int, ...], batch: tuple[int, ...], width: int) -> FloatArray:
@@ -338,8 +358,15 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
         Symmetric positive-definite inertia matrix [kg·m²].
     """
     prep = model if type(model) is _DM else prepare(model)
-    if prep.single and type(q) is _ND and q.shape == _S3 and backend == "auto":
-        return cf.mass_matrix_one(prep.lumped, q)  # single state: skip the batch machinery
+    if prep.single and type(q) is _ND and backend == "auto":
+        # one state: straight into the compiled kernel, which checks dtype, dimensions and length
+        # (TypeError or False: not one float64 state, take the general path below)
+        out = _empty(_S33)
+        try:
+            if (prep._kernels or _bind_kernels(prep))[0](prep.packed, q, out):
+                return out
+        except TypeError:
+            pass
     q = _state(q, "q")
     batch, (qf,) = _setup(prep, (q,))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
@@ -402,8 +429,13 @@ def coriolis_vector(model: Model, q: ArrayLike, dq: ArrayLike, *, backend: Backe
 def gravity_torque(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> FloatArray:
     """Gravity torques g(q) = ∂U/∂q [N·m], shape (..., 3), gravity along −z0 (Siciliano eq. 7.39)."""
     prep = model if type(model) is _DM else prepare(model)
-    if prep.single and type(q) is _ND and q.shape == _S3 and backend == "auto":
-        return cf.gravity_one(prep.lumped, q)
+    if prep.single and type(q) is _ND and backend == "auto":  # one state: as in mass_matrix
+        out = _empty(_S3)
+        try:
+            if (prep._kernels or _bind_kernels(prep))[1](prep.packed, q, out):
+                return out
+        except TypeError:
+            pass
     q = _state(q, "q")
     batch, (qf,) = _setup(prep, (q,))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
@@ -464,11 +496,14 @@ def inverse_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, 
         Joint torques [N·m] (at the joints, after the gearboxes).
     """
     prep = model if type(model) is _DM else prepare(model)
-    if (prep.single and type(q) is _ND and type(dq) is _ND and type(ddq) is _ND and q.shape == _S3
-            and dq.shape == _S3 and ddq.shape == _S3 and backend == "auto"):
-        if friction:
-            return cf.inverse_dynamics_one(prep.lumped, q, dq, ddq, prep.viscous, prep.coulomb)
-        return cf.inverse_dynamics_one(prep.lumped, q, dq, ddq, _ZERO, _ZERO)
+    if prep.single and type(q) is _ND and type(dq) is _ND and type(ddq) is _ND and backend == "auto":
+        out = _empty(_S3)  # one state: as in mass_matrix
+        try:
+            if (prep._kernels or _bind_kernels(prep))[2](prep.packed if friction else prep.packed_rigid,
+                                                         q, dq, ddq, out):
+                return out
+        except TypeError:
+            pass
     q, dq, ddq = _state(q, "q"), _state(dq, "dq"), _state(ddq, "ddq")
     batch, (qf, dqf, ddqf) = _setup(prep, (q, dq, ddq))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
@@ -509,11 +544,14 @@ def forward_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, tau: ArrayLike, 
         Joint accelerations [rad/s²].
     """
     prep = model if type(model) is _DM else prepare(model)
-    if (prep.single and type(q) is _ND and type(dq) is _ND and type(tau) is _ND and q.shape == _S3
-            and dq.shape == _S3 and tau.shape == _S3 and backend == "auto"):
-        if friction:
-            return cf.forward_dynamics_one(prep.lumped, q, dq, tau, prep.viscous, prep.coulomb)
-        return cf.forward_dynamics_one(prep.lumped, q, dq, tau, _ZERO, _ZERO)
+    if prep.single and type(q) is _ND and type(dq) is _ND and type(tau) is _ND and backend == "auto":
+        out = _empty(_S3)  # one state: as in mass_matrix
+        try:
+            if (prep._kernels or _bind_kernels(prep))[3](prep.packed if friction else prep.packed_rigid,
+                                                         q, dq, tau, out):
+                return out
+        except TypeError:
+            pass
     q, dq, tau = _state(q, "q"), _state(dq, "dq"), _state(tau, "tau")
     batch, (qf, dqf, tauf) = _setup(prep, (q, dq, tau))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
