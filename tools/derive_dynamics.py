@@ -403,7 +403,7 @@ Public names, for code that composes its own compiled loops (e.g.
 :mod:`pitchbot.throwing.sim`): ``lumped_parameters``; the per-state expressions
 ``*_terms`` (plain Python, any scalar type) and, with numba, their compiled twins
 ``*_terms_jit``; ``sincos``, ``sign``, ``ldl_solve`` (compiled with numba); the one-state
-kernels ``*_one`` and ``*_into``, ``single_state_kernels`` and the batch kernels ``*_kernel``
+kernels ``*_one`` and ``*_into``, ``single_state_kernel`` and the batch kernels ``*_kernel``
 (numba only); ``N_LUMPED``, ``MAX_ANGLE``, ``HAVE_NUMBA``.
 """
 # ruff: noqa
@@ -425,20 +425,36 @@ N_LUMPED = {K}
         print(f"  {f[0].split('(')[0][4:]}: {f[1]} ops")
 
 
-def emit_kernel(name: str, args: str, doc: str, body: str, friction: bool) -> str:
+def emit_kernel(name: str, args: str, doc: str, body: str, friction: bool, hoist: bool) -> str:
     """Source of one batch kernel: blocks of states, trig first, then ``body`` per state.
 
-    The loop is written twice, for one shared parameter row (hoisted out of the loop) and for
-    one row per state: numba does not unswitch it by itself and the shared case is the common one.
+    With ``hoist`` the loop is written twice, for one shared parameter row (hoisted out of the
+    loop) and for one row per state: numba does not unswitch it by itself, and for the long
+    expressions of τ and q̈ reloading the row each state costs about a fifth more time. The
+    short ones (B, g, U) run as fast with one loop that indexes the row (p[n·0] when shared),
+    which numba compiles in half the time.
     """
-    body = textwrap.indent(textwrap.dedent(body).strip("\n"), " " * 16)
     fr = "    fs = 0 if viscous.shape[0] == 1 else 1\n" if friction else ""
-    return (f"@_jit\n"
+    head = (f"@_jit\n"
             f"def {name}(p, q, {args}out):\n"
             f'    """{doc}"""\n'
             f"    t = np.empty((6, BLOCK))\n"
             f"    worst = 0.0\n"
-            f"    N = q.shape[0]\n"
+            f"    N = q.shape[0]\n")
+    if not hoist:
+        body = textwrap.indent(textwrap.dedent(body).strip("\n"), " " * 12)
+        return (head + fr +
+                f"    ps = 0 if p.shape[0] == 1 else 1\n"
+                f"    for n0 in range(0, N, BLOCK):\n"
+                f"        n1 = min(N, n0 + BLOCK)\n"
+                f"        worst = max(worst, _trig_block(q, n0, n1, t))\n"
+                f"        for n in range(n0, n1):\n"
+                f"            i = n - n0\n"
+                f"            pn = p[n * ps]\n"
+                f"{body}\n"
+                f"    return worst\n")
+    body = textwrap.indent(textwrap.dedent(body).strip("\n"), " " * 16)
+    return (head +
             f"    shared = p.shape[0] == 1\n"
             f"{fr}"
             f"    pn = p[0]\n"
@@ -470,7 +486,7 @@ KERNEL_SPECS = [
         out[n, 2, 0] = b13
         out[n, 2, 1] = b23
         out[n, 2, 2] = b33
-    """, False),
+    """, False, False),
     ("coriolis_matrix_kernel", "dq, ", "C for each row into out (N, 3, 3).", f"""
         c11, c12, c13, c21, c22, c23, c31, c32, c33 = coriolis_matrix_terms_jit(
             {TRIG_ARGS}, dq[n, 0], dq[n, 1], dq[n, 2])
@@ -483,22 +499,22 @@ KERNEL_SPECS = [
         out[n, 2, 0] = c31
         out[n, 2, 1] = c32
         out[n, 2, 2] = c33
-    """, False),
+    """, False, True),
     ("coriolis_vector_kernel", "dq, ", "C·dq for each row into out (N, 3).", f"""
         h1, h2, h3 = coriolis_vector_terms_jit({TRIG_ARGS}, dq[n, 0], dq[n, 1], dq[n, 2])
         out[n, 0] = h1
         out[n, 1] = h2
         out[n, 2] = h3
-    """, False),
+    """, False, True),
     ("gravity_kernel", "", "g for each row into out (N, 3).", f"""
         g1, g2, g3 = gravity_terms_jit({TRIG_ARGS})
         out[n, 0] = g1
         out[n, 1] = g2
         out[n, 2] = g3
-    """, False),
+    """, False, False),
     ("potential_kernel", "", "U for each row into out (N,).", f"""
         out[n] = potential_terms_jit({TRIG_ARGS})[0]
-    """, False),
+    """, False, False),
     ("inverse_dynamics_kernel", "dq, ddq, viscous, coulomb, ",
      "τ for each row into out (N, 3); viscous, coulomb are (1 or N, 3) (zeros: no friction).", f"""
         v1 = dq[n, 0]
@@ -509,7 +525,7 @@ KERNEL_SPECS = [
         out[n, 0] = t1 + viscous[f, 0] * v1 + coulomb[f, 0] * sign(v1)
         out[n, 1] = t2 + viscous[f, 1] * v2 + coulomb[f, 1] * sign(v2)
         out[n, 2] = t3 + viscous[f, 2] * v3 + coulomb[f, 2] * sign(v3)
-    """, True),
+    """, True, True),
     ("forward_dynamics_kernel", "dq, tau, viscous, coulomb, ",
      "ddq = B⁻¹(τ − C·dq − F − g) for each row, by an L·D·Lᵀ factorisation of the 3×3 B.", f"""
         v1 = dq[n, 0]
@@ -524,7 +540,7 @@ KERNEL_SPECS = [
         out[n, 0] = x1
         out[n, 1] = x2
         out[n, 2] = x3
-    """, True),
+    """, True, True),
 ]
 
 
@@ -719,30 +735,29 @@ KERNELS = textwrap.dedent('''\
             _forward_dynamics_write(pn, q, dq, tau, viscous, coulomb, out)
             return out
 
-        def single_state_kernels():
-            """The ``*_into`` kernels, compiled for one signature and closed to any other.
+        def single_state_kernel(name):
+            """The kernel ``<name>_into``, compiled for one signature and closed to any other.
 
-            Returns (mass_matrix_into, gravity_into, inverse_dynamics_into,
-            forward_dynamics_into). Their one signature: a read-only C-contiguous float64
-            parameter vector, 1-D float64 states of any layout (writable ones convert), a
-            C-contiguous float64 output. Any other argument (another dtype or byte order, a
-            list, a 2-D array) raises TypeError in numba's dispatcher, so a caller can try the
-            fast call and fall back to its general path; a wrong length returns False. Compiles
-            on the first call (or loads numba's disk cache); later calls return at once.
+            ``name`` is "mass_matrix", "gravity", "inverse_dynamics" or "forward_dynamics". The
+            one signature: a read-only C-contiguous float64 parameter vector, 1-D float64 states
+            of any layout (writable ones convert), a C-contiguous float64 output. Any other
+            argument (another dtype or byte order, a list, a 2-D array) raises TypeError in
+            numba's dispatcher, so a caller can try the fast call and fall back to its general
+            path; a wrong length returns False. Compiles on the first call (or loads numba's
+            disk cache), only the kernel asked for; later calls return it at once.
             """
             f8 = _numba.types.float64
             par = _numba.types.Array(f8, 1, "C", readonly=True)
             state = _numba.types.Array(f8, 1, "A", readonly=True)
             vec = _numba.types.Array(f8, 1, "C")
-            kernels = ((mass_matrix_into, (par, state, _numba.types.Array(f8, 2, "C"))),
-                       (gravity_into, (par, state, vec)),
-                       (inverse_dynamics_into, (par, state, state, state, vec)),
-                       (forward_dynamics_into, (par, state, state, state, vec)))
-            for kernel, sig in kernels:
-                if not kernel.signatures:
-                    kernel.compile(sig)
-                    kernel.disable_compile()
-            return tuple(k for k, _ in kernels)
+            kernel, sig = {"mass_matrix": (mass_matrix_into, (par, state, _numba.types.Array(f8, 2, "C"))),
+                           "gravity": (gravity_into, (par, state, vec)),
+                           "inverse_dynamics": (inverse_dynamics_into, (par, state, state, state, vec)),
+                           "forward_dynamics": (forward_dynamics_into, (par, state, state, state, vec))}[name]
+            if not kernel.signatures:
+                kernel.compile(sig)
+                kernel.disable_compile()
+            return kernel
 
         @_jit
         def _trig_block(q, n0, n1, t):

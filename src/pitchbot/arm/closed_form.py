@@ -15,7 +15,7 @@ Public names, for code that composes its own compiled loops (e.g.
 :mod:`pitchbot.throwing.sim`): ``lumped_parameters``; the per-state expressions
 ``*_terms`` (plain Python, any scalar type) and, with numba, their compiled twins
 ``*_terms_jit``; ``sincos``, ``sign``, ``ldl_solve`` (compiled with numba); the one-state
-kernels ``*_one`` and ``*_into``, ``single_state_kernels`` and the batch kernels ``*_kernel``
+kernels ``*_one`` and ``*_into``, ``single_state_kernel`` and the batch kernels ``*_kernel``
 (numba only); ``N_LUMPED``, ``MAX_ANGLE``, ``HAVE_NUMBA``.
 """
 # ruff: noqa
@@ -509,30 +509,29 @@ if HAVE_NUMBA:
         _forward_dynamics_write(pn, q, dq, tau, viscous, coulomb, out)
         return out
 
-    def single_state_kernels():
-        """The ``*_into`` kernels, compiled for one signature and closed to any other.
+    def single_state_kernel(name):
+        """The kernel ``<name>_into``, compiled for one signature and closed to any other.
 
-        Returns (mass_matrix_into, gravity_into, inverse_dynamics_into,
-        forward_dynamics_into). Their one signature: a read-only C-contiguous float64
-        parameter vector, 1-D float64 states of any layout (writable ones convert), a
-        C-contiguous float64 output. Any other argument (another dtype or byte order, a
-        list, a 2-D array) raises TypeError in numba's dispatcher, so a caller can try the
-        fast call and fall back to its general path; a wrong length returns False. Compiles
-        on the first call (or loads numba's disk cache); later calls return at once.
+        ``name`` is "mass_matrix", "gravity", "inverse_dynamics" or "forward_dynamics". The
+        one signature: a read-only C-contiguous float64 parameter vector, 1-D float64 states
+        of any layout (writable ones convert), a C-contiguous float64 output. Any other
+        argument (another dtype or byte order, a list, a 2-D array) raises TypeError in
+        numba's dispatcher, so a caller can try the fast call and fall back to its general
+        path; a wrong length returns False. Compiles on the first call (or loads numba's
+        disk cache), only the kernel asked for; later calls return it at once.
         """
         f8 = _numba.types.float64
         par = _numba.types.Array(f8, 1, "C", readonly=True)
         state = _numba.types.Array(f8, 1, "A", readonly=True)
         vec = _numba.types.Array(f8, 1, "C")
-        kernels = ((mass_matrix_into, (par, state, _numba.types.Array(f8, 2, "C"))),
-                   (gravity_into, (par, state, vec)),
-                   (inverse_dynamics_into, (par, state, state, state, vec)),
-                   (forward_dynamics_into, (par, state, state, state, vec)))
-        for kernel, sig in kernels:
-            if not kernel.signatures:
-                kernel.compile(sig)
-                kernel.disable_compile()
-        return tuple(k for k, _ in kernels)
+        kernel, sig = {"mass_matrix": (mass_matrix_into, (par, state, _numba.types.Array(f8, 2, "C"))),
+                       "gravity": (gravity_into, (par, state, vec)),
+                       "inverse_dynamics": (inverse_dynamics_into, (par, state, state, state, vec)),
+                       "forward_dynamics": (forward_dynamics_into, (par, state, state, state, vec))}[name]
+        if not kernel.signatures:
+            kernel.compile(sig)
+            kernel.disable_compile()
+        return kernel
 
     @_jit
     def _trig_block(q, n0, n1, t):
@@ -570,38 +569,23 @@ if HAVE_NUMBA:
         t = np.empty((6, BLOCK))
         worst = 0.0
         N = q.shape[0]
-        shared = p.shape[0] == 1
-        pn = p[0]
+        ps = 0 if p.shape[0] == 1 else 1
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
             worst = max(worst, _trig_block(q, n0, n1, t))
-            if shared:
-                for n in range(n0, n1):
-                    i = n - n0
-                    b11, b12, b13, b22, b23, b33 = mass_matrix_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])
-                    out[n, 0, 0] = b11
-                    out[n, 0, 1] = b12
-                    out[n, 0, 2] = b13
-                    out[n, 1, 0] = b12
-                    out[n, 1, 1] = b22
-                    out[n, 1, 2] = b23
-                    out[n, 2, 0] = b13
-                    out[n, 2, 1] = b23
-                    out[n, 2, 2] = b33
-            else:
-                for n in range(n0, n1):
-                    i = n - n0
-                    pn = p[n]
-                    b11, b12, b13, b22, b23, b33 = mass_matrix_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])
-                    out[n, 0, 0] = b11
-                    out[n, 0, 1] = b12
-                    out[n, 0, 2] = b13
-                    out[n, 1, 0] = b12
-                    out[n, 1, 1] = b22
-                    out[n, 1, 2] = b23
-                    out[n, 2, 0] = b13
-                    out[n, 2, 1] = b23
-                    out[n, 2, 2] = b33
+            for n in range(n0, n1):
+                i = n - n0
+                pn = p[n * ps]
+                b11, b12, b13, b22, b23, b33 = mass_matrix_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])
+                out[n, 0, 0] = b11
+                out[n, 0, 1] = b12
+                out[n, 0, 2] = b13
+                out[n, 1, 0] = b12
+                out[n, 1, 1] = b22
+                out[n, 1, 2] = b23
+                out[n, 2, 0] = b13
+                out[n, 2, 1] = b23
+                out[n, 2, 2] = b33
         return worst
 
     @_jit
@@ -680,26 +664,17 @@ if HAVE_NUMBA:
         t = np.empty((6, BLOCK))
         worst = 0.0
         N = q.shape[0]
-        shared = p.shape[0] == 1
-        pn = p[0]
+        ps = 0 if p.shape[0] == 1 else 1
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
             worst = max(worst, _trig_block(q, n0, n1, t))
-            if shared:
-                for n in range(n0, n1):
-                    i = n - n0
-                    g1, g2, g3 = gravity_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])
-                    out[n, 0] = g1
-                    out[n, 1] = g2
-                    out[n, 2] = g3
-            else:
-                for n in range(n0, n1):
-                    i = n - n0
-                    pn = p[n]
-                    g1, g2, g3 = gravity_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])
-                    out[n, 0] = g1
-                    out[n, 1] = g2
-                    out[n, 2] = g3
+            for n in range(n0, n1):
+                i = n - n0
+                pn = p[n * ps]
+                g1, g2, g3 = gravity_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])
+                out[n, 0] = g1
+                out[n, 1] = g2
+                out[n, 2] = g3
         return worst
 
     @_jit
@@ -708,20 +683,14 @@ if HAVE_NUMBA:
         t = np.empty((6, BLOCK))
         worst = 0.0
         N = q.shape[0]
-        shared = p.shape[0] == 1
-        pn = p[0]
+        ps = 0 if p.shape[0] == 1 else 1
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
             worst = max(worst, _trig_block(q, n0, n1, t))
-            if shared:
-                for n in range(n0, n1):
-                    i = n - n0
-                    out[n] = potential_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])[0]
-            else:
-                for n in range(n0, n1):
-                    i = n - n0
-                    pn = p[n]
-                    out[n] = potential_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])[0]
+            for n in range(n0, n1):
+                i = n - n0
+                pn = p[n * ps]
+                out[n] = potential_terms_jit(pn, t[0, i], t[1, i], t[2, i], t[3, i])[0]
         return worst
 
     @_jit

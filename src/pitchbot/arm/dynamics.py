@@ -83,6 +83,7 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
@@ -155,7 +156,10 @@ class DynamicsModel:
     """
 
     __slots__ = (
-        "_kernels",
+        "_forward_dynamics",
+        "_gravity",
+        "_inverse_dynamics",
+        "_mass_matrix",
         "batch_shape",
         "coulomb",
         "coulomb_rows",
@@ -179,7 +183,11 @@ class DynamicsModel:
     packed: FloatArray
     packed_rigid: FloatArray
     single: bool  # one design and numba present: (3,) states take the one-state kernels
-    _kernels: tuple | None  # closed_form.single_state_kernels(), fetched on the first one-state call
+    # closed_form.single_state_kernel(name), each fetched on its first one-state call
+    _mass_matrix: Callable[..., bool] | None
+    _gravity: Callable[..., bool] | None
+    _inverse_dynamics: Callable[..., bool] | None
+    _forward_dynamics: Callable[..., bool] | None
 
     def __init__(self, params: ArmParams) -> None:
         if not isinstance(params, ArmParams):
@@ -225,7 +233,8 @@ class DynamicsModel:
         for a in (p, visc, coul, packed, rigid):
             a.setflags(write=False)
         values = {"params": params, "batch_shape": shape, "lumped": p, "viscous": visc, "coulomb": coul,
-                  "packed": packed, "packed_rigid": rigid, "_kernels": None,
+                  "packed": packed, "packed_rigid": rigid, "_mass_matrix": None, "_gravity": None,
+                  "_inverse_dynamics": None, "_forward_dynamics": None,
                   "lumped_rows": p.reshape(-1, cf.N_LUMPED), "viscous_rows": visc.reshape(-1, 3),
                   "coulomb_rows": coul.reshape(-1, 3), "single": shape == () and HAVE_NUMBA}
         for k, v in values.items():
@@ -261,10 +270,10 @@ _DM = DynamicsModel
 _empty = np.empty
 
 
-def _bind_kernels(prep: DynamicsModel) -> tuple:
-    """The one-state kernels of closed_form.single_state_kernels, held by the model after its first call."""
-    k = cf.single_state_kernels()
-    object.__setattr__(prep, "_kernels", k)
+def _bind(prep: DynamicsModel, name: str) -> Callable[..., bool]:
+    """closed_form.single_state_kernel(name), held by the model (slot ``_<name>``) after its first call."""
+    k = cf.single_state_kernel(name)
+    object.__setattr__(prep, "_" + name, k)
     return k
 
 
@@ -363,7 +372,7 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
         # (TypeError or False: not one float64 state, take the general path below)
         out = _empty(_S33)
         try:
-            if (prep._kernels or _bind_kernels(prep))[0](prep.packed, q, out):
+            if (prep._mass_matrix or _bind(prep, "mass_matrix"))(prep.packed, q, out):
                 return out
         except TypeError:
             pass
@@ -432,7 +441,7 @@ def gravity_torque(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> 
     if prep.single and type(q) is _ND and backend == "auto":  # one state: as in mass_matrix
         out = _empty(_S3)
         try:
-            if (prep._kernels or _bind_kernels(prep))[1](prep.packed, q, out):
+            if (prep._gravity or _bind(prep, "gravity"))(prep.packed, q, out):
                 return out
         except TypeError:
             pass
@@ -499,8 +508,8 @@ def inverse_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, 
     if prep.single and type(q) is _ND and type(dq) is _ND and type(ddq) is _ND and backend == "auto":
         out = _empty(_S3)  # one state: as in mass_matrix
         try:
-            if (prep._kernels or _bind_kernels(prep))[2](prep.packed if friction else prep.packed_rigid,
-                                                         q, dq, ddq, out):
+            if (prep._inverse_dynamics or _bind(prep, "inverse_dynamics"))(
+                    prep.packed if friction else prep.packed_rigid, q, dq, ddq, out):
                 return out
         except TypeError:
             pass
@@ -547,8 +556,8 @@ def forward_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, tau: ArrayLike, 
     if prep.single and type(q) is _ND and type(dq) is _ND and type(tau) is _ND and backend == "auto":
         out = _empty(_S3)  # one state: as in mass_matrix
         try:
-            if (prep._kernels or _bind_kernels(prep))[3](prep.packed if friction else prep.packed_rigid,
-                                                         q, dq, tau, out):
+            if (prep._forward_dynamics or _bind(prep, "forward_dynamics"))(
+                    prep.packed if friction else prep.packed_rigid, q, dq, tau, out):
                 return out
         except TypeError:
             pass
