@@ -14,15 +14,29 @@ triggers numba's JIT:
 
 Each timing is the median of several rounds; within a round every contender is timed once,
 in an order reversed every other round, so a slow spell of the shared machine falls on all
-of them alike (``time.perf_counter``).
+of them alike (``time.perf_counter``). The load average before and after the run is printed
+and saved: on the shared 2-core machine it moves every figure, the ratios least.
+
+``--cpu-time`` times every contender by this thread's CPU time (``time.thread_time``)
+instead of wall time: every contender here is single-threaded, and on a loaded machine CPU
+time leaves out the slices the OS gives other processes, which wall time charges at random
+(not with ``--prange``, whose worker threads it would not see).
+
+``--prange`` adds the batched kernels' loop over blocks of states written with
+``numba.prange`` (``parallel=True``, threads = numba's default, the machine's cores) from the
+same public per-state expressions, against the serial kernels in the same rounds. It compiles
+for about half a minute, and is not the default because it is slower on a loaded machine.
 
     python benchmarks/bench_dynamics.py           # about a minute
     python benchmarks/bench_dynamics.py --quick   # smoke run, a few seconds
+    python benchmarks/bench_dynamics.py --quick --cpu-time
+    python benchmarks/bench_dynamics.py --quick --prange
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from collections.abc import Callable
 
@@ -65,18 +79,74 @@ def pinocchio_model(P: ArmParams):
     return pin, model, model.createData()
 
 
-def single_state(n_calls: int, n_rounds: int) -> dict[str, float]:
+def prange_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
+    """τ and B over a batch, one shared design, blocks of states spread over threads by prange.
+
+    The serial kernels' structure (sincos of a block first, then the closed form per state)
+    written with public names of :mod:`pitchbot.arm.closed_form`; friction as in
+    ``inverse_dynamics_kernel``. No angle check: the benchmark's angles are within ±π.
+    """
+    import numba
+
+    block = cf.BLOCK
+    par = numba.njit(error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"}, parallel=True)
+    id_terms, mm_terms, sincos, sign = cf.inverse_dynamics_terms_jit, cf.mass_matrix_terms_jit, cf.sincos, cf.sign
+
+    @par
+    def tau(pn, fv, fc, q, dq, ddq, out):  # pragma: no cover - compiled
+        n_all = q.shape[0]
+        for b in numba.prange((n_all + block - 1) // block):
+            n0 = b * block
+            n1 = min(n_all, n0 + block)
+            t = np.empty((4, block))
+            for n in range(n0, n1):
+                s, c = sincos(q[n, 1])
+                t[0, n - n0], t[1, n - n0] = c, s
+                s, c = sincos(q[n, 2])
+                t[2, n - n0], t[3, n - n0] = c, s
+            for n in range(n0, n1):
+                i = n - n0
+                v1, v2, v3 = dq[n, 0], dq[n, 1], dq[n, 2]
+                t1, t2, t3 = id_terms(pn, t[0, i], t[1, i], t[2, i], t[3, i], v1, v2, v3, ddq[n, 0], ddq[n, 1], ddq[n, 2])
+                out[n, 0] = t1 + fv[0] * v1 + fc[0] * sign(v1)
+                out[n, 1] = t2 + fv[1] * v2 + fc[1] * sign(v2)
+                out[n, 2] = t3 + fv[2] * v3 + fc[2] * sign(v3)
+
+    @par
+    def mass(pn, q, out):  # pragma: no cover - compiled
+        n_all = q.shape[0]
+        for b in numba.prange((n_all + block - 1) // block):
+            n0 = b * block
+            n1 = min(n_all, n0 + block)
+            t = np.empty((4, block))
+            for n in range(n0, n1):
+                s, c = sincos(q[n, 1])
+                t[0, n - n0], t[1, n - n0] = c, s
+                s, c = sincos(q[n, 2])
+                t[2, n - n0], t[3, n - n0] = c, s
+            for n in range(n0, n1):
+                i = n - n0
+                b11, b12, b13, b22, b23, b33 = mm_terms(pn, t[0, i], t[1, i], t[2, i], t[3, i])
+                out[n, 0, 0], out[n, 0, 1], out[n, 0, 2] = b11, b12, b13
+                out[n, 1, 0], out[n, 1, 1], out[n, 1, 2] = b12, b22, b23
+                out[n, 2, 0], out[n, 2, 1], out[n, 2, 2] = b13, b23, b33
+
+    return tau, mass
+
+
+def single_state(n_calls: int, n_rounds: int, clock: Callable[[], float]) -> dict[str, float]:
     """The single-state section: kernel, core call, Arm method and Pinocchio, ns per call."""
     arm = Arm.default()
     model = arm.dynamics_model()
     rng = np.random.default_rng(1)
     q, dq, ddq = rng.uniform(-np.pi, np.pi, (3, 3))
     dq *= 10.0
-    P, lumped, visc, coul = model.params, model.lumped, model.viscous, model.coulomb
+    P, packed = model.params, model.packed
     c: dict[str, Callable[[], object]] = {}
     if dyn.HAVE_NUMBA:
-        c["kernel tau"] = lambda: cf.inverse_dynamics_one(lumped, q, dq, ddq, visc, coul)
-        c["kernel B"] = lambda: cf.mass_matrix_one(lumped, q)
+        k_tau, k_b = cf.single_state_kernel("inverse_dynamics"), cf.single_state_kernel("mass_matrix")
+        c["kernel tau"] = lambda: k_tau(packed, q, dq, ddq, np.empty(3))
+        c["kernel B"] = lambda: k_b(packed, q, np.empty((3, 3)))
     c["core tau"] = lambda: dyn.inverse_dynamics(model, q, dq, ddq)
     c["core B"] = lambda: dyn.mass_matrix(model, q)
     c["Arm tau"] = lambda: arm.inverse_dynamics(q, dq, ddq)
@@ -90,12 +160,12 @@ def single_state(n_calls: int, n_rounds: int) -> dict[str, float]:
         c["pinocchio crba"] = lambda: pin.crba(pmodel, pdata, q)
     for f in c.values():
         f()
-    t = {k: v / n_calls for k, v in alternate({k: repeat(f, n_calls) for k, f in c.items()}, n_rounds).items()}
+    t = {k: v / n_calls for k, v in alternate({k: repeat(f, n_calls) for k, f in c.items()}, n_rounds, clock=clock).items()}
     print(f"\nsingle state, default design (Arm.default()), median of {n_rounds} rounds of {n_calls} calls:")
-    labels = {"kernel tau": "closed_form.inverse_dynamics_one (raw kernel)",
+    labels = {"kernel tau": "inverse_dynamics_into + np.empty (raw kernel)",
               "core tau": "dynamics.inverse_dynamics(model, ...)",
               "Arm tau": "Arm.inverse_dynamics(q, dq, ddq)", "pinocchio rnea": "pinocchio.rnea",
-              "kernel B": "closed_form.mass_matrix_one (raw kernel)", "core B": "dynamics.mass_matrix(model, q)",
+              "kernel B": "mass_matrix_into + np.empty (raw kernel)", "core B": "dynamics.mass_matrix(model, q)",
               "Arm B": "Arm.mass_matrix(q)", "pinocchio crba": "pinocchio.crba"}
     for kind, pin_key in (("tau", "pinocchio rnea"), ("B", "pinocchio crba")):
         for key in (f"kernel {kind}", f"core {kind}", f"Arm {kind}", pin_key):
@@ -111,12 +181,23 @@ def single_state(n_calls: int, n_rounds: int) -> dict[str, float]:
     return t
 
 
+def numba_threads() -> int:
+    import numba
+    return int(numba.get_num_threads())
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="short smoke run (small batches, 3 rounds)")
+    ap.add_argument("--prange", action="store_true", help="also time prange (parallel=True) batch loops")
+    ap.add_argument("--cpu-time", action="store_true", help="time by this thread's CPU time, not wall time")
     args = ap.parse_args(argv)
-    big, small, n_rounds, n_single, n_pin, n_ref = (
-        (10_000, 1_000, 3, 2_000, 5_000, 20) if args.quick else (100_000, 1_000, 7, 20_000, 50_000, 200))
+    if args.cpu_time and args.prange:
+        ap.error("--cpu-time does not see prange's worker threads: time --prange by wall time")
+    clock = time.thread_time if args.cpu_time else time.perf_counter
+    big, small, n_rounds, n_single_rounds, n_single, n_pin, n_ref = (
+        (10_000, 1_000, 3, 11, 2_000, 5_000, 20) if args.quick else (100_000, 1_000, 7, 11, 20_000, 50_000, 200))
+    load_before = os.getloadavg()
 
     P = design()
     M = dyn.DynamicsModel(P)  # prepared once, as every caller should
@@ -175,12 +256,28 @@ def main(argv: list[str] | None = None) -> None:
                                    (f"mass_matrix      {backend}, batch {n}", run_mm, "crba")):
                 contenders[label], per_state[label] = fn, n * calls
                 keys.append((label, key))
-    med = alternate(contenders, n_rounds)
+    if args.prange and dyn.HAVE_NUMBA:
+        t0 = time.perf_counter()
+        tau_par, mass_par = prange_kernels()
+        out_t, out_b = np.empty((big, 3)), np.empty((big, 3, 3))
+        tau_par(M.lumped, M.viscous, M.coulomb, q, dq, ddq, out_t)
+        mass_par(M.lumped, q, out_b)
+        prange_compile = time.perf_counter() - t0
+        # the same numbers as the serial kernels (same expressions, same order per state)
+        prange_err = max(np.abs(out_t - dyn.inverse_dynamics(M, q, dq, ddq)).max(),
+                         np.abs(out_b - dyn.mass_matrix(M, q)).max())
+        for label, fn, key in ((f"inverse_dynamics prange, batch {big}", lambda: tau_par(
+                M.lumped, M.viscous, M.coulomb, q, dq, ddq, out_t), "rnea"),
+                               (f"mass_matrix      prange, batch {big}", lambda: mass_par(M.lumped, q, out_b), "crba")):
+            contenders[label], per_state[label] = fn, big
+            keys.append((label, key))
+    med = alternate(contenders, n_rounds, clock=clock)
     t = {k: v / per_state[k] for k, v in med.items()}
     t_ref = alternate({"ref": lambda: [ref.inverse_dynamics(P, q[i], dq[i], ddq[i]) for i in range(n_ref)]},
-                   1)["ref"] / n_ref
+                   1, clock=clock)["ref"] / n_ref
 
     print(f"pitchbot.arm.dynamics benchmark ({'quick' if args.quick else 'full'}; numba: {dyn.HAVE_NUMBA}; "
+          f"clock: {'thread CPU time' if args.cpu_time else 'wall'}; "
           f"warm-up incl. JIT/cache load {warm:.2f} s)")
     print(f"\nbatched, median of {n_rounds} rounds; Pinocchio loop over {n_pin} states timed in the same rounds:")
     print(f"{'':42s} {'per state':>12s}  {'Pinocchio time / ours':>22s}")
@@ -194,7 +291,13 @@ def main(argv: list[str] | None = None) -> None:
         print(f"{label:42s} {tt * 1e9:9.1f} ns  {ratio}")
     if have_pin:
         print(f"check: |tau_pitchbot - (rnea + Siciliano rotor terms)| = {err:.2e} N·m")
-    ts = single_state(n_single, n_rounds)
+    if args.prange and dyn.HAVE_NUMBA:
+        print(f"prange: {numba_threads()} threads, compile {prange_compile:.1f} s, "
+              f"largest difference from the serial kernels {prange_err:.1e}")
+    ts = single_state(n_single, n_single_rounds, clock)
+    load_after = os.getloadavg()
+    print(f"\nload average (1, 5, 15 min) before {', '.join(f'{x:.2f}' for x in load_before)}, "
+          f"after {', '.join(f'{x:.2f}' for x in load_after)} on {os.cpu_count()} CPUs")
 
     rows = []
     for key, label, pin_label in (("batched_id", f"inverse_dynamics numba, batch {big}", "pinocchio rnea, Python loop"),
@@ -211,7 +314,9 @@ def main(argv: list[str] | None = None) -> None:
         rows.append(Row(key, "ns/call", ts[ours_k] * 1e9, theirs and theirs * 1e9, ratio, TARGETS[key],
                         None if ratio is None else ratio >= 1.0, "Arm.default(), one state"))
     rows.append(Row("dynamics_first_call", "s", warm, note="warm-up incl. numba JIT or cache load, not in the medians"))
-    report("dynamics", "pitchbot.arm.dynamics against Pinocchio", rows, quick=args.quick, numba=dyn.HAVE_NUMBA)
+    report("dynamics", "pitchbot.arm.dynamics against Pinocchio", rows, quick=args.quick, numba=dyn.HAVE_NUMBA,
+           clock="thread_time" if args.cpu_time else "perf_counter", load_before=load_before, load_after=load_after,
+           per_state_ns={k: v * 1e9 for k, v in t.items()}, single_state_ns={k: v * 1e9 for k, v in ts.items()})
 
 
 if __name__ == "__main__":

@@ -57,17 +57,22 @@ class Row:
     note: str = ""
 
 
-def alternate(contenders: dict[str, Callable[[], object]], n_rounds: int) -> dict[str, float]:
-    """Median seconds of each contender over ``n_rounds`` rounds, the order reversed every other round."""
+def alternate(contenders: dict[str, Callable[[], object]], n_rounds: int, *,
+              clock: Callable[[], float] = time.perf_counter) -> dict[str, float]:
+    """Median seconds of each contender over ``n_rounds`` rounds, the order reversed every other round.
+
+    ``clock``: wall time by default; ``time.thread_time`` (this thread's CPU time, which leaves
+    out the time the OS gives other processes) suits single-threaded contenders on a loaded machine.
+    """
     if n_rounds < 1:
         raise ValueError(f"n_rounds = {n_rounds}: time at least one round")
     times: dict[str, list[float]] = {k: [] for k in contenders}
     names = list(contenders)
     for r in range(n_rounds):
         for name in (names if r % 2 == 0 else names[::-1]):
-            t0 = time.perf_counter()
+            t0 = clock()
             contenders[name]()
-            times[name].append(time.perf_counter() - t0)
+            times[name].append(clock() - t0)
     return {k: float(np.median(v)) for k, v in times.items()}
 
 
