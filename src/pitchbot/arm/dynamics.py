@@ -37,17 +37,35 @@ Python in the same run (about 650 ns and 450 ns):
 * numba: inverse dynamics 19–21 ns (31–34×), mass matrix 11–13 ns (32–39×);
 * the same closed form in plain numpy: about 250 ns and 130 ns (2.5× and 3.5×).
 
-Numpy falls well short of the 30× target, so numba is the default. A single-state call on a
-prepared model ((3,) inputs skip the batch machinery) costs the one-state kernel's numba
-dispatch plus about 0.2–0.4 µs of Python, and :meth:`~pitchbot.arm.design.Arm.inverse_dynamics`
-adds at most a quarter to that (measured 1.0–1.25×, target ≤ 1.5×, in the single-state
-section of the benchmark); it stays about 2× Pinocchio's ``rnea``/``crba``, which are one
-C++ call each. Given an :class:`ArmParams` instead of a model, every call first prepares it
-(about 0.2 ms): prepare once.
+Numpy falls well short of the 30× target, so numba is the default.
 
-JIT cost: the first use in a fresh environment compiles the kernels, about 4 s for all of them
-(about 1 s for the first). numba caches them on disk next to the module, and later processes
-load them in about 0.3 s. Without numba, the numpy path runs the same generated expressions:
+The batch loops stay serial. Spreading the blocks over both cores with ``numba.prange``
+(``bench_dynamics.py --prange``) gave the same numbers and, at 10⁴ states with the shared
+machine under a load average of 9–10, was 88× (τ) and 210× (B) slower in the median round (the worker
+threads wait for a core), and it compiles for some 20 s more. The per-state closed form is not
+vectorised across states (LLVM emits it in scalar instructions; only the sincos loops use
+vector registers), and a structure-of-arrays scratch block for the rates made it slower, not
+faster (measured 42 against 35 ns a state).
+
+A single state on a prepared model ((3,) float64 inputs, on one design) goes straight to a
+one-state kernel compiled for one fixed signature
+(:func:`pitchbot.arm.closed_form.single_state_kernel`): numba's dispatcher checks the
+dtype, byte order and dimensions in C, the kernel checks the lengths, and it writes into an
+array allocated here (boxing a new array inside numba costs more than ``np.empty``). Anything
+else — a list, another dtype, a (1, 3) batch, a wrong shape — takes the general path and its
+errors. What is left is the floor of any numba call from Python: dispatch and unboxing of five
+arrays, one allocation, two Python calls; see ``bench_dynamics.py`` for the figures against
+Pinocchio's ``rnea``/``crba``, which are one C++ call each. Given an :class:`ArmParams`
+instead of a model, every call first prepares it (about 0.2 ms): prepare once.
+
+JIT cost: the first use in a fresh environment compiles the kernels it calls, each on first
+use (measured under load: the τ batch kernel 4 s, B and g 1.5–2 s, a one-state kernel 2 s,
+plus numba's own start-up of about 1.5 s that a later process pays too). The B, g and U batch
+kernels have one loop, not a copy per parameter layout: as fast, and half the compile time.
+numba caches the compiled code on disk (``cache=True``): in ``__pycache__`` next to this
+module when that is writable, otherwise in the user's cache directory (``~/.cache/numba``),
+or wherever ``NUMBA_CACHE_DIR`` points; a read-only install therefore still compiles only
+once per user. Without numba, the numpy path runs the same generated expressions:
 ``backend="numpy"``, chosen automatically by ``"auto"``.
 
 Angles: the fast sincos is exact to about 1 ulp for |q2|, |q3| ≤ 1e5 rad. Larger angles raise
