@@ -196,7 +196,9 @@ def main(argv: list[str] | None = None) -> None:
         ap.error("--cpu-time does not see prange's worker threads: time --prange by wall time")
     clock = time.thread_time if args.cpu_time else time.perf_counter
     big, small, n_rounds, n_single_rounds, n_single, n_pin, n_ref = (
-        (10_000, 1_000, 3, 11, 2_000, 5_000, 20) if args.quick else (100_000, 1_000, 7, 11, 20_000, 50_000, 200))
+        (10_000, 1_000, 3, 41, 300, 5_000, 20) if args.quick else (100_000, 1_000, 7, 101, 1_000, 50_000, 200))
+    # single state: many short rounds (a few hundred µs each, under the OS's time slice) so the
+    # median drops the rounds in which another process got the core
     load_before = os.getloadavg()
 
     P = design()
