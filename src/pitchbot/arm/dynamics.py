@@ -45,7 +45,11 @@ machine under a load average of 9–10, was 88× (τ) and 210× (B) slower in th
 threads wait for a core), and it compiles for some 20 s more. The per-state closed form is not
 vectorised across states (LLVM emits it in scalar instructions; only the sincos loops use
 vector registers), and a structure-of-arrays scratch block for the rates made it slower, not
-faster (measured 42 against 35 ns a state).
+faster (measured 42 against 35 ns a state). Inlining the expressions in numba's IR
+(``inline="always"``) does let LLVM vectorise a loop over structure-of-arrays inputs (τ's
+expressions alone: 18 → 3.6 ns a state, the same numbers), but inside these kernels, with
+(N, 3) states in and out, it gained 5–13 % for τ (15 % with scratch blocks for the rates) and
+nothing for B, for about 1 s more compile time: not adopted.
 
 A single state on a prepared model ((3,) float64 inputs, on one design) goes straight to a
 one-state kernel compiled for one fixed signature
