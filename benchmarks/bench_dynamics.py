@@ -188,7 +188,7 @@ def numba_threads() -> int:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="short smoke run (small batches, 3 rounds)")
+    ap.add_argument("--quick", action="store_true", help="short smoke run (small batches, 7 rounds)")
     ap.add_argument("--prange", action="store_true", help="also time prange (parallel=True) batch loops")
     ap.add_argument("--cpu-time", action="store_true", help="time by this thread's CPU time, not wall time")
     args = ap.parse_args(argv)
@@ -196,7 +196,7 @@ def main(argv: list[str] | None = None) -> None:
         ap.error("--cpu-time does not see prange's worker threads: time --prange by wall time")
     clock = time.thread_time if args.cpu_time else time.perf_counter
     big, small, n_rounds, n_single_rounds, n_single, n_pin, n_ref = (
-        (10_000, 1_000, 3, 41, 300, 5_000, 20) if args.quick else (100_000, 1_000, 7, 101, 1_000, 50_000, 200))
+        (10_000, 1_000, 7, 41, 300, 5_000, 20) if args.quick else (100_000, 1_000, 7, 101, 1_000, 50_000, 200))
     # single state: many short rounds (a few hundred µs each, under the OS's time slice) so the
     # median drops the rounds in which another process got the core
     load_before = os.getloadavg()
