@@ -37,17 +37,39 @@ Python in the same run (about 650 ns and 450 ns):
 * numba: inverse dynamics 19–21 ns (31–34×), mass matrix 11–13 ns (32–39×);
 * the same closed form in plain numpy: about 250 ns and 130 ns (2.5× and 3.5×).
 
-Numpy falls well short of the 30× target, so numba is the default. A single-state call on a
-prepared model ((3,) inputs skip the batch machinery) costs the one-state kernel's numba
-dispatch plus about 0.2–0.4 µs of Python, and :meth:`~pitchbot.arm.design.Arm.inverse_dynamics`
-adds at most a quarter to that (measured 1.0–1.25×, target ≤ 1.5×, in the single-state
-section of the benchmark); it stays about 2× Pinocchio's ``rnea``/``crba``, which are one
-C++ call each. Given an :class:`ArmParams` instead of a model, every call first prepares it
-(about 0.2 ms): prepare once.
+Numpy falls well short of the 30× target, so numba is the default.
 
-JIT cost: the first use in a fresh environment compiles the kernels, about 4 s for all of them
-(about 1 s for the first). numba caches them on disk next to the module, and later processes
-load them in about 0.3 s. Without numba, the numpy path runs the same generated expressions:
+The batch loops stay serial. Spreading the blocks over both cores with ``numba.prange``
+(``bench_dynamics.py --prange``) gave the same numbers and, at 10⁴ states with the shared
+machine under a load average of 9–10, was 88× (τ) and 210× (B) slower in the median round (the worker
+threads wait for a core), and it compiles for some 20 s more. The per-state closed form is not
+vectorised across states (LLVM emits it in scalar instructions; only the sincos loops use
+vector registers), and a structure-of-arrays scratch block for the rates made it slower, not
+faster (measured 42 against 35 ns a state). Inlining the expressions in numba's IR
+(``inline="always"``) does let LLVM vectorise a loop over structure-of-arrays inputs (τ's
+expressions alone: 18 → 3.6 ns a state, the same numbers), but inside these kernels, with
+(N, 3) states in and out, it gained 5–13 % for τ (15 % with scratch blocks for the rates) and
+nothing for B, for about 1 s more compile time: not adopted.
+
+A single state on a prepared model ((3,) float64 inputs, on one design) goes straight to a
+one-state kernel compiled for one fixed signature
+(:func:`pitchbot.arm.closed_form.single_state_kernel`): numba's dispatcher checks the
+dtype, byte order and dimensions in C, the kernel checks the lengths, and it writes into an
+array allocated here (boxing a new array inside numba costs more than ``np.empty``). Anything
+else — a list, another dtype, a (1, 3) batch, a wrong shape — takes the general path and its
+errors. What is left is the floor of any numba call from Python: dispatch and unboxing of five
+arrays, one allocation, two Python calls; see ``bench_dynamics.py`` for the figures against
+Pinocchio's ``rnea``/``crba``, which are one C++ call each. Given an :class:`ArmParams`
+instead of a model, every call first prepares it (about 0.2 ms): prepare once.
+
+JIT cost: the first use in a fresh environment compiles the kernels it calls, each on first
+use (measured under load: the τ batch kernel 4 s, B and g 1.5–2 s, a one-state kernel 2 s,
+plus numba's own start-up of about 1.5 s that a later process pays too). The B, g and U batch
+kernels have one loop, not a copy per parameter layout: as fast, and half the compile time.
+numba caches the compiled code on disk (``cache=True``): in ``__pycache__`` next to this
+module when that is writable, otherwise in the user's cache directory (``~/.cache/numba``),
+or wherever ``NUMBA_CACHE_DIR`` points; a read-only install therefore still compiles only
+once per user. Without numba, the numpy path runs the same generated expressions:
 ``backend="numpy"``, chosen automatically by ``"auto"``.
 
 Angles: the fast sincos is exact to about 1 ulp for |q2|, |q3| ≤ 1e5 rad. Larger angles raise
@@ -83,6 +105,7 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
@@ -131,6 +154,9 @@ class DynamicsModel:
         Joint friction coefficients [N·m·s/rad], [N·m].
     lumped_rows, viscous_rows, coulomb_rows : ndarray, shape (prod P or 1, ·)
         The same, C-contiguous with the batch flattened: what compiled loops take.
+    packed, packed_rigid : ndarray, shape (*P, N_LUMPED + 6)
+        lumped ‖ viscous ‖ coulomb in one read-only row (``packed_rigid``: friction zero), what
+        the one-state kernels :func:`pitchbot.arm.closed_form.inverse_dynamics_into` take.
 
     Raises
     ------
@@ -152,11 +178,17 @@ class DynamicsModel:
     """
 
     __slots__ = (
+        "_forward_dynamics",
+        "_gravity",
+        "_inverse_dynamics",
+        "_mass_matrix",
         "batch_shape",
         "coulomb",
         "coulomb_rows",
         "lumped",
         "lumped_rows",
+        "packed",
+        "packed_rigid",
         "params",
         "single",
         "viscous",
@@ -170,7 +202,14 @@ class DynamicsModel:
     lumped_rows: FloatArray
     viscous_rows: FloatArray
     coulomb_rows: FloatArray
+    packed: FloatArray
+    packed_rigid: FloatArray
     single: bool  # one design and numba present: (3,) states take the one-state kernels
+    # closed_form.single_state_kernel(name), each fetched on its first one-state call
+    _mass_matrix: Callable[..., bool] | None
+    _gravity: Callable[..., bool] | None
+    _inverse_dynamics: Callable[..., bool] | None
+    _forward_dynamics: Callable[..., bool] | None
 
     def __init__(self, params: ArmParams) -> None:
         if not isinstance(params, ArmParams):
@@ -211,9 +250,13 @@ class DynamicsModel:
         p = np.ascontiguousarray(np.broadcast_to(p, shape + (cf.N_LUMPED,)))
         visc = np.ascontiguousarray(np.broadcast_to(np.asarray(params.viscous, float), shape + (3,)))
         coul = np.ascontiguousarray(np.broadcast_to(np.asarray(params.coulomb, float), shape + (3,)))
-        for a in (p, visc, coul):
+        packed = np.concatenate([p, visc, coul], axis=-1)
+        rigid = np.concatenate([p, np.zeros(shape + (6,))], axis=-1)
+        for a in (p, visc, coul, packed, rigid):
             a.setflags(write=False)
         values = {"params": params, "batch_shape": shape, "lumped": p, "viscous": visc, "coulomb": coul,
+                  "packed": packed, "packed_rigid": rigid, "_mass_matrix": None, "_gravity": None,
+                  "_inverse_dynamics": None, "_forward_dynamics": None,
                   "lumped_rows": p.reshape(-1, cf.N_LUMPED), "viscous_rows": visc.reshape(-1, 3),
                   "coulomb_rows": coul.reshape(-1, 3), "single": shape == () and HAVE_NUMBA}
         for k, v in values.items():
@@ -242,10 +285,18 @@ def prepare(params: Model) -> DynamicsModel:
 
 
 _ZERO3 = np.zeros((1, 3))
-_ZERO = np.zeros(3)
 _S3 = (3,)
+_S33 = (3, 3)
 _ND = np.ndarray
 _DM = DynamicsModel
+_empty = np.empty
+
+
+def _bind(prep: DynamicsModel, name: str) -> Callable[..., bool]:
+    """closed_form.single_state_kernel(name), held by the model (slot ``_<name>``) after its first call."""
+    k = cf.single_state_kernel(name)
+    object.__setattr__(prep, "_" + name, k)
+    return k
 
 
 def _flat(arr: FloatArray, shape: tuple[int, ...], batch: tuple[int, ...], width: int) -> FloatArray:
@@ -338,8 +389,15 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
         Symmetric positive-definite inertia matrix [kg·m²].
     """
     prep = model if type(model) is _DM else prepare(model)
-    if prep.single and type(q) is _ND and q.shape == _S3 and backend == "auto":
-        return cf.mass_matrix_one(prep.lumped, q)  # single state: skip the batch machinery
+    if prep.single and type(q) is _ND and backend == "auto":
+        # one state: straight into the compiled kernel, which checks dtype, dimensions and length
+        # (TypeError or False: not one float64 state, take the general path below)
+        out = _empty(_S33)
+        try:
+            if (prep._mass_matrix or _bind(prep, "mass_matrix"))(prep.packed, q, out):
+                return out
+        except TypeError:
+            pass
     q = _state(q, "q")
     batch, (qf,) = _setup(prep, (q,))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
@@ -402,8 +460,13 @@ def coriolis_vector(model: Model, q: ArrayLike, dq: ArrayLike, *, backend: Backe
 def gravity_torque(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> FloatArray:
     """Gravity torques g(q) = ∂U/∂q [N·m], shape (..., 3), gravity along −z0 (Siciliano eq. 7.39)."""
     prep = model if type(model) is _DM else prepare(model)
-    if prep.single and type(q) is _ND and q.shape == _S3 and backend == "auto":
-        return cf.gravity_one(prep.lumped, q)
+    if prep.single and type(q) is _ND and backend == "auto":  # one state: as in mass_matrix
+        out = _empty(_S3)
+        try:
+            if (prep._gravity or _bind(prep, "gravity"))(prep.packed, q, out):
+                return out
+        except TypeError:
+            pass
     q = _state(q, "q")
     batch, (qf,) = _setup(prep, (q,))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
@@ -464,11 +527,14 @@ def inverse_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, 
         Joint torques [N·m] (at the joints, after the gearboxes).
     """
     prep = model if type(model) is _DM else prepare(model)
-    if (prep.single and type(q) is _ND and type(dq) is _ND and type(ddq) is _ND and q.shape == _S3
-            and dq.shape == _S3 and ddq.shape == _S3 and backend == "auto"):
-        if friction:
-            return cf.inverse_dynamics_one(prep.lumped, q, dq, ddq, prep.viscous, prep.coulomb)
-        return cf.inverse_dynamics_one(prep.lumped, q, dq, ddq, _ZERO, _ZERO)
+    if prep.single and type(q) is _ND and type(dq) is _ND and type(ddq) is _ND and backend == "auto":
+        out = _empty(_S3)  # one state: as in mass_matrix
+        try:
+            if (prep._inverse_dynamics or _bind(prep, "inverse_dynamics"))(
+                    prep.packed if friction else prep.packed_rigid, q, dq, ddq, out):
+                return out
+        except TypeError:
+            pass
     q, dq, ddq = _state(q, "q"), _state(dq, "dq"), _state(ddq, "ddq")
     batch, (qf, dqf, ddqf) = _setup(prep, (q, dq, ddq))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
@@ -509,11 +575,14 @@ def forward_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, tau: ArrayLike, 
         Joint accelerations [rad/s²].
     """
     prep = model if type(model) is _DM else prepare(model)
-    if (prep.single and type(q) is _ND and type(dq) is _ND and type(tau) is _ND and q.shape == _S3
-            and dq.shape == _S3 and tau.shape == _S3 and backend == "auto"):
-        if friction:
-            return cf.forward_dynamics_one(prep.lumped, q, dq, tau, prep.viscous, prep.coulomb)
-        return cf.forward_dynamics_one(prep.lumped, q, dq, tau, _ZERO, _ZERO)
+    if prep.single and type(q) is _ND and type(dq) is _ND and type(tau) is _ND and backend == "auto":
+        out = _empty(_S3)  # one state: as in mass_matrix
+        try:
+            if (prep._forward_dynamics or _bind(prep, "forward_dynamics"))(
+                    prep.packed if friction else prep.packed_rigid, q, dq, tau, out):
+                return out
+        except TypeError:
+            pass
     q, dq, tau = _state(q, "q"), _state(dq, "dq"), _state(tau, "tau")
     batch, (qf, dqf, tauf) = _setup(prep, (q, dq, tau))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
