@@ -72,7 +72,8 @@ def test_an_enabled_compliance_needs_every_joints_figures():
     np.testing.assert_array_equal(th.control_law(on, th.ControllerConfig()).notch[:, 2], 0.7)
     assert th.control_law(ARM, th.ControllerConfig()).notch is None  # shipped: rigid, no notch
     assert th.control_law(on, th.ControllerConfig(notch_q=None)).notch is None
-    cut = text.split("[compliance.3]")[0]  # drop joint 3's figures: no catalogue gearbox to take them from
+    # drop joint 3's figures (no catalogue gearbox to take them from), and with them the tubes after them
+    cut = text.split("[compliance.3]")[0].replace("link_modes = true", "link_modes = false")
     with pytest.raises(ConfigError, match=r"compliance\.3\.stiffness_nm_per_arcmin.*missing"):
         Arm.from_toml_string(cut)
     # not enabled: the design loads, and asking the plant for compliance says what is missing
@@ -151,13 +152,15 @@ def test_a_very_stiff_backlash_free_compliant_plant_reproduces_the_rigid_plant()
     # O(Δτ/√(kJ)): from 100× to 6400× the catalogue stiffness the difference must fall at least as
     # 1/√k (8×). Measured: 2.6e-4 → 1.7e-6 m/s on a 16.6 m/s tip.
     rigid = _release(th.PlantConfig.perfect(armature_only=True, compliance=False), 1)
-    err = {s: np.linalg.norm(_release(th.PlantConfig.perfect(compliance=True, backlash=False, stiffness_scale=s),
+    # the gearboxes alone (link_modes=False): the links' hinges have their own limit test below
+    err = {s: np.linalg.norm(_release(th.PlantConfig.perfect(compliance=True, backlash=False, stiffness_scale=s,
+                                                             link_modes=False),
                                       4 * int(math.sqrt(s))) - rigid) for s in (100.0, 6400.0)}
     speed = np.linalg.norm(rigid)
     assert err[6400.0] / speed < 1e-6
     assert err[100.0] / err[6400.0] > 8.0
     # and at the catalogue's stiffness the compliance is visible (the check above can fail)
-    real = np.linalg.norm(_release(th.PlantConfig.perfect(compliance=True, backlash=False), 4) - rigid)
+    real = np.linalg.norm(_release(th.PlantConfig.perfect(compliance=True, backlash=False, link_modes=False), 4) - rigid)
     assert real > 5 * err[100.0]
 
 
@@ -218,14 +221,16 @@ def test_joint_1_rings_at_the_two_inertia_closed_form_and_decays_at_its_damping_
         2 * math.pi * zeta / math.sqrt(1 - zeta ** 2), rel=0.02)
 
 
-def test_the_coupled_elbow_and_shoulder_modes_are_the_linearised_eigenfrequencies():
+@pytest.mark.parametrize("link_modes", [False, True])
+def test_the_coupled_elbow_and_shoulder_modes_are_the_linearised_eigenfrequencies(link_modes):
     # Linearised about rest with gravity off: M ẍ + K x = 0 with M = diag(B_l(q0), J_m) in x = (q, θ)
     # and K = [[K_g, −K_g], [−K_g, K_g]], K_g = diag(k); its generalised eigenvalues ω² are the
     # modes (three at 0: the arm turning rigidly). Started along a mode's eigenvector the nonlinear
-    # plant must ring at that ω alone.
+    # plant must ring at that ω alone. With the links' modes k is each gearbox in series with its
+    # tube's root hinge (the shoulder and elbow modes drop from ~200–250 Hz to ~60–100 Hz).
     p = _no_gravity_no_friction()
     q = np.array([0.0, 0.8, 1.1])
-    k = np.array(ARM.compliance.stiffness)
+    k = ARM.compliance.joint_stiffness(link_modes)
     link = sim.compliant(sim.Drive(held=p, free=p, gear_ratio=p.gear_ratio, efficiency=np.ones(3),
                                    torque_peak=np.ones(3), speed_max=np.ones(3)), k, np.zeros(3), np.zeros(3))
     m = np.zeros((6, 6))
@@ -270,6 +275,7 @@ def compliant_comparison(pitch_plan):
 
 
 def test_mujoco_agrees_with_pitchbots_compliant_plant_on_the_same_torques(compliant_comparison):
+    # the gearboxes alone (compare_compliant's default link_modes=False), backlash-free
     c = compliant_comparison
     # MuJoCo (rotor + spring hinges, an independent engine) and pitchbot's compliant plant replay the same
     # motor torques. Tolerances: those of the rigid comparison (tests/test_mujoco.py), whose residual is
@@ -337,3 +343,151 @@ def test_the_throw_reports_the_elastic_tip_velocity(pitch_plan):
     assert np.linalg.norm(want) > 0.05  # the gearboxes ring at release (docs/throw.md: 0.7–1.4 m/s)
     rigid = th.throw(pitch_plan)
     np.testing.assert_array_equal(rigid.separation.elastic_velocity, 0.0)
+
+
+# ----------------------------------------------------------------------------- the links' bending modes
+def _fe_cantilever(ei: float, length: float, beam_mass: float, tip_mass: float, n: int = 40) -> float:
+    """First angular frequency [rad/s] of a clamped–free Euler–Bernoulli beam with an end mass, by
+    finite elements (cubic Hermite elements, consistent mass matrix: Przemieniecki, Theory of Matrix
+    Structural Analysis, 1968, ch. 5 and 11): an independent reference for the lumped hinge."""
+    el, mu = length / n, beam_mass / length
+    ke = ei / el ** 3 * np.array([[12, 6 * el, -12, 6 * el], [6 * el, 4 * el ** 2, -6 * el, 2 * el ** 2],
+                                  [-12, -6 * el, 12, -6 * el], [6 * el, 2 * el ** 2, -6 * el, 4 * el ** 2]])
+    me = mu * el / 420 * np.array([[156, 22 * el, 54, -13 * el], [22 * el, 4 * el ** 2, 13 * el, -3 * el ** 2],
+                                   [54, 13 * el, 156, -22 * el], [-13 * el, -3 * el ** 2, -22 * el, 4 * el ** 2]])
+    size = 2 * (n + 1)
+    kk, mm = np.zeros((size, size)), np.zeros((size, size))
+    for e in range(n):
+        sl = slice(2 * e, 2 * e + 4)
+        kk[sl, sl] += ke
+        mm[sl, sl] += me
+    mm[-2, -2] += tip_mass
+    kk, mm = kk[2:, 2:], mm[2:, 2:]  # clamped: the root's deflection and slope are zero
+    w2 = np.linalg.eigvals(np.linalg.solve(mm, kk)).real
+    return float(math.sqrt(np.min(w2[w2 > 0])))
+
+
+def test_the_design_gives_links_2_and_3_tubes_and_their_hinges_are_3ei_over_l():
+    c = ARM.compliance
+    assert c.link_modes and c.tubes[0] is None and c.hinge[0] == math.inf  # the turret does not bend
+    # by hand: the file's 80 × 2 mm and 50 × 1.5 mm tubes, E = 127 GPa (Goodwinds' carbon-tube sheet),
+    # I = π/64·(D⁴ − d⁴), k_h = 3EI/L over the DH lengths a2 = 0.65 m, a3 = 0.75 m
+    i2 = math.pi / 64 * (0.08 ** 4 - 0.076 ** 4)
+    i3 = math.pi / 64 * (0.05 ** 4 - 0.047 ** 4)
+    assert c.hinge[1] == pytest.approx(3 * 127e9 * i2 / 0.65, rel=1e-12)
+    assert c.hinge[2] == pytest.approx(3 * 127e9 * i3 / 0.75, rel=1e-12)
+    assert "ESTIMATE" in c.tubes[1].source and "Goodwinds" in c.tubes[2].source
+    # springs in series through a massless node: 1/k = 1/k_g + 1/k_h
+    k = c.joint_stiffness()
+    np.testing.assert_allclose(1 / k[1:], 1 / np.array(c.stiffness[1:]) + 1 / np.array(c.hinge[1:]), rtol=1e-12)
+    assert k[0] == c.stiffness[0]
+    np.testing.assert_array_equal(c.joint_stiffness(False), c.stiffness)
+    # the clamped links (motors held) ring at √(k/J_l): 27–29 Hz, the issue's "roughly 27–55 Hz"
+    _, _, j_l = th.gearbox_inertias(ARM)
+    f = np.sqrt(k[1:] / j_l[1:]) / (2 * math.pi)
+    assert np.all((f > 25) & (f < 35))
+
+
+@pytest.mark.parametrize("tip_mass", [1e4, 4.0, 0.0])
+def test_the_hinged_link_rings_at_the_tube_cantilevers_frequency(tip_mass):
+    # Closed forms: the root-hinged rigid link ω_h² = k_h/(M L² + m L²/3), k_h = 3EI/L, against the
+    # clamped–free beam with an end mass (finite elements, _fe_cantilever) and Rayleigh's
+    # ω² = 3EI/(L³(M + 33m/140)) (Blevins 1979, Table 8-8). For a heavy tip the three agree (the
+    # tip-load stiffness is exact); the hinge misses the tube's own mass distribution by at most
+    # √((M + 33m/140)/(M + m/3)): 15 % for a bare tube (λ₁ = 1.87510: ω = 3.516√(EI/(mL³)), Blevins Table 8-1).
+    tube = cp.Tube(outer_diameter=0.05, wall=0.0015, modulus=127e9)
+    length, m = 0.75, 0.26
+    ei = tube.flexural_rigidity
+    w_h = math.sqrt(cp.hinge_stiffness(tube, length) / (tip_mass * length ** 2 + m * length ** 2 / 3))
+    w_fe = _fe_cantilever(ei, length, m, tip_mass)
+    w_r = cp.cantilever_frequency(ei, length, tip_mass, m)
+    if tip_mass == 0.0:
+        assert w_fe == pytest.approx(1.8751040687 ** 2 * math.sqrt(ei / (m * length ** 3)), rel=1e-6)
+    bound = 1 - math.sqrt((tip_mass + 33 / 140 * m) / (tip_mass + m / 3))
+    assert w_h <= w_fe and 1 - w_h / w_fe <= bound + 0.015  # + Rayleigh's own ≤ 1.5 % (an upper bound)
+    assert 0 <= w_r / w_fe - 1 <= 0.015
+    if tip_mass == 1e4:
+        assert w_h == pytest.approx(w_fe, rel=1e-5) and w_r == pytest.approx(w_fe, rel=1e-5)
+
+
+def test_tube_tables_are_checked_with_clear_errors():
+    text = ARM.to_toml()
+    assert "[compliance.link.2]" in text and "outer_diameter" in text  # the template documents them
+    with pytest.raises(ConfigError, match=r"compliance\.link\.2\.wall.*more than half"):
+        Arm.from_toml_string(text.replace("wall = 0.002", "wall = 0.05"))
+    with pytest.raises(ConfigError, match=r"compliance\.link\.3\.modulus"):
+        head, tail = text.rsplit("modulus = 127000000000.0", 1)  # link 3's, the last
+        Arm.from_toml_string(head + "modulus = -1.0" + tail)
+    with pytest.raises(ConfigError, match="link 1 is the turret"):
+        Arm.from_toml_string(text + "\n[compliance.link.1]\nouter_diameter = 0.1\n")
+    with pytest.raises(ConfigError, match=r"compliance\.link\.2\.source.*missing"):
+        Arm.from_toml_string(text.replace('source = "modulus: Goodwinds', 'sauce = "modulus: Goodwinds', 1))
+    bare = text.split("[compliance.link.2]")[0]
+    with pytest.raises(ConfigError, match=r"link_modes.*no \[compliance.link.2\]"):
+        Arm.from_toml_string(bare)
+    off = Arm.from_toml_string(bare.replace("link_modes = true", "link_modes = false"))
+    assert not off.compliance.link_modes and off.compliance.tubes == (None, None, None)
+    with pytest.raises(th.ThrowError, match=r"link_modes=True\) needs the links' tubes"):
+        th.compliant_drive(off, th.PlantConfig(link_modes=True), th.plant_drive(off, th.PlantConfig(compliance=False),
+                                                                                 th.plant_factors(th.PlantConfig(), 1, None)))
+    with pytest.raises(th.ThrowError, match="link_modes must be"):
+        th.PlantConfig(link_modes=1)  # type: ignore[arg-type]
+
+
+def _release_of(arm: Arm, plant: th.PlantConfig, substeps: int) -> np.ndarray:
+    arm = dataclasses.replace(arm, compliance=dataclasses.replace(arm.compliance, enabled=True))
+    ctrl = th.control_law(arm, th.ControllerConfig.perfect())
+    ref = th.reference_trajectory(arm, MOTION, ctrl.period, 0.1)
+    drive = th.plant_drive(arm, plant, th.plant_factors(plant, 1, None))
+    s = sim.simulate(drive, ctrl, th.sensor_model(arm, th.SensorConfig.perfect(), ctrl.period), ref, ref.q[:1],
+                     ref.dq[:1], np.array([0.30013]), substeps=substeps, dq_limit=arm.dq_max)
+    return np.concatenate([arm.tip_velocity(s.q_release[0], s.dq_release[0]), s.dq_motor_release[0]])
+
+
+def test_infinitely_stiff_link_hinges_reproduce_the_compliant_joint_plant():
+    # k_h → ∞: the series spring tends to the gearbox's alone, k_g·(1 − k_g/k_h + …): at 10⁶ × the tubes'
+    # modulus the plant with link modes is the gearbox-only plant to O(k_g/k_h) = 1e-5 of the links' effect
+    c = ARM.compliance
+    stiff = dataclasses.replace(ARM, compliance=dataclasses.replace(c, hinge=tuple(1e6 * k for k in c.hinge)))
+    assert stiff.compliance.hinge[1] > 1e4 * stiff.compliance.stiffness[1]
+    cfg = th.PlantConfig.perfect(backlash=False)
+    gear = _release_of(ARM, dataclasses.replace(cfg, link_modes=False), 2)
+    with_links = _release_of(ARM, cfg, 2)
+    nearly = _release_of(stiff, cfg, 2)
+    effect = np.linalg.norm(with_links - gear)
+    assert effect > 1e-2  # the tubes matter (m/s and rad/s): the check can fail
+    assert np.linalg.norm(nearly - gear) < 1e-4 * effect
+
+
+def test_mujoco_with_the_gearboxes_backlash_agrees(pitch_plan):
+    pytest.importorskip("mujoco")
+    from pitchbot.throwing import mujoco_check as mjcf
+
+    # MuJoCo's dead zone is its own callback (mjcf.deadband_torque, mjcb_passive) on the rotor-link hinge;
+    # same tolerances as the backlash-free comparison above (measured 6.9e-7, 0.015 in)
+    c = mjcf.compare_compliant(pitch_plan, backlash=True)
+    assert c["tip_velocity_rel_diff"] < 3e-6 and c["plate_diff_in"] < 0.03 and c["q_end_diff_rad"] < 1e-5
+    # the play is felt: more elastic tip velocity than without it (0.60 against 0.10 m/s measured)
+    assert c["elastic_tip_speed_mps"] > 0.3 and c["rigid_plate_diff_in"] > 10 * c["plate_diff_in"]
+    # the callback's law (pitchbot.arm.compliance's definition), by hand
+    assert mjcf.deadband_torque(2e-3, 0.0, 1e5, 10.0, 2e-3) == pytest.approx(100.0)
+    assert mjcf.deadband_torque(0.5e-3, 5.0, 1e5, 10.0, 2e-3) == 0.0
+    assert mjcf.deadband_torque(1.1e-3, -100.0, 1e5, 10.0, 2e-3) == 0.0
+    with pytest.raises(ValueError, match="one at a time"):
+        mjcf.compare_compliant(pitch_plan, backlash=True, link_modes=True)
+
+
+def test_mujoco_with_the_links_split_at_their_hinges_agrees(pitch_plan):
+    pytest.importorskip("mujoco")
+    from pitchbot.throwing import mujoco_check as mjcf
+
+    # MuJoCo splits links 2 and 3 at the tube's hinge: a flange body (armature 1e-5 kg·m²) on the gearbox's
+    # spring carrying the link on the tube's; pitchbot has one series spring. Backlash-free, on the same
+    # torques. MuJoCo's finer step (ω_flange·dt ≤ 1.5: 171 steps a period) makes its weld stiffer than in the
+    # gearbox comparison; the flange's inertia is 2e-6 of the elbow's. Measured 5.1e-8 and 1.6e-4 in.
+    c = mjcf.compare_compliant(pitch_plan, link_modes=True)
+    assert c["substeps"] > 100
+    assert c["tip_velocity_rel_diff"] < 1e-6 and c["plate_diff_in"] < 0.003 and c["q_end_diff_rad"] < 1e-6
+    # and the links' own effect on those torques is four orders larger (3.97 in measured)
+    assert c["rigid_plate_diff_in"] > 1000 * c["plate_diff_in"]
+    assert c["elastic_tip_speed_mps"] > 0.5  # 1.33 m/s measured, the issue's one-mode estimate 0.7–1 m/s

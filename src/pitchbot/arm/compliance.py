@@ -34,6 +34,34 @@ C_t21 and backlash j_t (:mod:`pitchbot.arm.drive_catalog`, its datasheet named t
 ``[compliance.N]`` table overrides them. The stiffness is the gearbox's alone: the motor shaft,
 couplings and link tube are taken as rigid here.
 
+**The links' first bending modes** (optional ``[compliance.link.2]``, ``[compliance.link.3]``: the
+upper arm's and forearm's tubes). Each link is split at a torsional spring hinge at its root, just
+after the gearbox's output flange, bending in the plane of the arm's motion (about an axis
+parallel to joints 2 and 3: the plane the throw's torques and accelerations act in; the
+out-of-plane bending is excited only by joint 1, which aims and does not throw, 12 rad/s at
+most). The hinge's stiffness is the clamped–free (cantilever) tube's tip stiffness, turned into a
+rotation of the rigid link about its root::
+
+    k_h = 3·E·I/L,   I = π/64·(D⁴ − (D − 2t)⁴)                          (:func:`hinge_stiffness`)
+
+(tip force P deflects a cantilever by PL³/(3EI); the hinged rigid link's tip moves L·P·L/k_h).
+Boundary condition clamped–free: the tube is bolted to the gearbox's output flange, and the
+gearbox is several times stiffer in rotation than the tube (TP300: 2.4e6 N·m/rad against
+k_h ≈ 2e5), so the root is clamped; the far end carries the elbow drive or the gripper and ball,
+a free end with a tip mass. With a tip mass M on a tube of mass m the hinged link rings at
+ω² = k_h/(M·L² + m·L²/3), which is the Rayleigh cantilever-with-end-mass frequency
+ω² = 3EI/(L³(M + 33m/140)) (Blevins, Formulas for Natural Frequency and Mode Shape, 1979,
+Table 8-8, "0.24 m") to (m/3 − 33m/140)/(2(M + 33m/140)): exact for a massless tube, 1 % low at
+the design's elbow (M ≈ 10 kg on a 2.5 kg link), 15 % low for a bare tube (the clamped–free
+λ₁ = 1.87510, Blevins Table 8-1) — :func:`cantilever_frequency`. The hinge sits at the root, so
+the link's kinematics stay the rigid arm's (the tip deflection L·φ is the tube's; the slope the
+next link sees is L·φ's chord, not the beam's 1.5× steeper tip slope) and, the output flange's
+inertia being negligible (a massless node between two springs), the gearbox and the tube act as
+one spring in series, k = k_g·k_h/(k_g + k_h) (:func:`series_stiffness`; with backlash the dead
+zone of width β then k: a massless node carries the same torque through both). The damping ratio
+ζ applies to the combined mode (ESTIMATE as before; carbon-fibre laminates are quoted at 0.5–2 %
+structural damping, the gearbox's few per cent dominate the series element's loss).
+
 The damping is given as a modal damping ratio ζ of each joint's two-inertia mode, turned into a
 damping coefficient c = 2ζ·√(k·J_red), J_red = J_m·J_l/(J_m + J_l), by :func:`damping_coefficient`
 (the link inertia J_l is the caller's: the throwing layer uses B_l,jj at the design's release pose).
@@ -56,8 +84,8 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["Compliance", "JointOverride", "damping_coefficient", "dump_compliance",
-           "natural_frequency", "parse_compliance"]
+__all__ = ["Compliance", "JointOverride", "Tube", "cantilever_frequency", "damping_coefficient", "dump_compliance",
+           "hinge_stiffness", "natural_frequency", "parse_compliance", "series_stiffness"]
 
 #: Default modal damping ratio: ESTIMATE. No gearbox document found quotes a damping figure; a few
 #: per cent of critical is the order reported for geared servo axes with steel gearing (structural
@@ -73,6 +101,67 @@ class JointOverride:
     stiffness_nm_per_arcmin: float | None = None
     backlash_arcmin: float | None = None
     source: str = ""
+
+
+@dataclass(frozen=True)
+class Tube:
+    """A link's tube as the design file gives it (``[compliance.link.N]``, SI).
+
+    Attributes
+    ----------
+    outer_diameter, wall : float
+        D and wall thickness t [m].
+    modulus : float
+        Young's modulus E along the tube [Pa].
+    source : str
+        Where the figures come from, or ESTIMATE and how.
+    """
+
+    outer_diameter: float
+    wall: float
+    modulus: float
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        if not (0 < self.wall <= 0.5 * self.outer_diameter):
+            raise ValueError(f"tube wall {self.wall!r} m must be > 0 and at most half the outer diameter "
+                             f"{self.outer_diameter!r} m")
+        if not self.modulus > 0:
+            raise ValueError(f"tube modulus must be > 0 Pa, got {self.modulus!r}")
+
+    @property
+    def second_moment(self) -> float:
+        """Area moment I = π/64·(D⁴ − (D − 2t)⁴) [m⁴] of the annulus about a diameter."""
+        d_in = self.outer_diameter - 2.0 * self.wall
+        return math.pi / 64.0 * (self.outer_diameter ** 4 - d_in ** 4)
+
+    @property
+    def flexural_rigidity(self) -> float:
+        """E·I [N·m²]."""
+        return self.modulus * self.second_moment
+
+
+def hinge_stiffness(tube: Tube, length: float) -> float:
+    """k_h = 3EI/L [N·m/rad]: the root hinge of a rigid link of ``length`` L [m] whose tip moves as
+    the clamped–free tube's under a tip force (module docstring)."""
+    if not length > 0:
+        raise ValueError(f"link length must be > 0 m, got {length!r}")
+    return 3.0 * tube.flexural_rigidity / length
+
+
+def series_stiffness(k1: ArrayLike, k2: ArrayLike) -> FloatArray:
+    """k₁k₂/(k₁ + k₂) [N·m/rad]: two springs in series through a massless node (∞ leaves the other)."""
+    a, b = np.asarray(k1, dtype=float), np.asarray(k2, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = 1.0 / (1.0 / a + 1.0 / b)
+    return np.asarray(out, dtype=float)
+
+
+def cantilever_frequency(flexural_rigidity: float, length: float, tip_mass: float, beam_mass: float) -> float:
+    """ω [rad/s] of a uniform clamped–free beam with an end mass, Rayleigh's estimate with the static
+    deflection curve: ω² = 3EI/(L³(M + 33m/140)) (Blevins 1979, Table 8-8; exact as m → 0, 1.5 % high
+    at M = 0 against λ₁ = 1.87510: ω = λ₁²√(EI/(mL³)), Rayleigh's estimate being an upper bound)."""
+    return math.sqrt(3.0 * flexural_rigidity / (length ** 3 * (tip_mass + 33.0 / 140.0 * beam_mass)))
 
 
 @dataclass(frozen=True)
@@ -99,6 +188,14 @@ class Compliance:
     notch_q : float or None
         Quality of the notch the design's controller puts on each joint's gearbox mode when the
         compliance is enabled (:class:`pitchbot.throwing.configs.ControllerConfig`); None = none.
+    tubes : tuple of 3 (Tube or None)
+        The links' tubes (``[compliance.link.N]``; only links 2 and 3 may have one).
+    hinge : tuple of 3 float
+        Each joint's link root-hinge stiffness k_h = 3EI/L [N·m/rad] (:func:`hinge_stiffness`, L the
+        link's DH length); ∞ where the link has no tube (rigid).
+    link_modes : bool
+        Whether the compliant plant includes the links' bending hinges (``link_modes``, default true
+        when a tube is given).
     """
 
     enabled: bool
@@ -109,6 +206,9 @@ class Compliance:
     sources: tuple[str, str, str] = ("", "", "")
     overrides: tuple[JointOverride | None, JointOverride | None, JointOverride | None] = (None, None, None)
     notch_q: float | None = None
+    tubes: tuple[Tube | None, Tube | None, Tube | None] = (None, None, None)
+    hinge: tuple[float, float, float] = (math.inf, math.inf, math.inf)
+    link_modes: bool = False
 
     def __post_init__(self) -> None:
         for name in ("stiffness", "backlash"):
@@ -119,6 +219,13 @@ class Compliance:
             raise ValueError(f"compliance damping_ratio must be finite and ≥ 0, got {self.damping_ratio!r}")
         if self.enabled and self.missing:
             raise ValueError(f"compliance is enabled but joint(s) {self.missing} have no gearbox stiffness")
+
+    def joint_stiffness(self, link_modes: bool | None = None) -> FloatArray:
+        """Per joint (3,) the spring between motor and link [N·m/rad]: the gearbox's, in series with its
+        link's root hinge (:func:`series_stiffness`) when ``link_modes`` (default the design's)."""
+        on = self.link_modes if link_modes is None else link_modes
+        k = np.asarray(self.stiffness, dtype=float)
+        return series_stiffness(k, np.asarray(self.hinge, dtype=float)) if on else k
 
     @property
     def missing(self) -> list[int]:
@@ -144,10 +251,12 @@ def damping_coefficient(damping_ratio: float, stiffness: ArrayLike, motor_inerti
     return np.asarray(2.0 * damping_ratio * np.sqrt(k * jm * jl / (jm + jl)), dtype=float)
 
 
-def parse_compliance(t: Table | None, gearboxes: tuple[Gearbox | None, ...]) -> Compliance | None:
+def parse_compliance(t: Table | None, gearboxes: tuple[Gearbox | None, ...],
+                     lengths: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Compliance | None:
     """The ``[compliance]`` table of a design file (None when absent: the design is rigid only).
 
-    ``gearboxes``: each joint's catalogue gearbox (None where the motor names none).
+    ``gearboxes``: each joint's catalogue gearbox (None where the motor names none); ``lengths``:
+    each link's DH length [m] (0, a2, a3), the tubes' bending length.
     """
     if t is None:
         return None
@@ -185,10 +294,42 @@ def parse_compliance(t: Table | None, gearboxes: tuple[Gearbox | None, ...]) -> 
         b.append(bj if bj is not None and kj is not None and with_backlash else 0.0)
         src.append(o.source if o is not None and o.source else (gb.source if gb is not None else ""))
         ovr.append(o)
-    t.finish(allowed=("1", "2", "3"))
+    tubes: list[Tube | None] = [None, None, None]
+    lt = t.table("link", what="the links' tubes (their first bending modes)", optional=True)
+    if lt is not None:
+        for j in (2, 3):
+            sub = lt.table(str(j), what=f"link {j}'s tube", optional=True)
+            if sub is None:
+                continue
+            d = sub.number("outer_diameter", unit="m", gt=0, le=1.0, what=f"link {j}'s tube outer diameter")
+            w = sub.number("wall", unit="m", gt=0, what=f"link {j}'s tube wall thickness")
+            if w > 0.5 * d:
+                raise sub.error("wall", f"{w:g} m is more than half the outer diameter {d:g} m",
+                                "give the wall thickness (a solid rod has wall = outer_diameter / 2)")
+            e = sub.number("modulus", unit="Pa", gt=1e8, le=1e12, what=f"link {j}'s tube Young's modulus along it")
+            tubes[j - 1] = Tube(outer_diameter=d, wall=w, modulus=e,
+                                source=sub.string("source", what="the document the figures come from, or ESTIMATE and how"))
+            sub.finish()
+        if lt.has("1"):
+            raise lt.error("1", "link 1 is the turret: only links 2 and 3 (the tubes) have bending modes here",
+                           "remove [compliance.link.1]")
+        lt.finish()
+    hinge = [math.inf, math.inf, math.inf]
+    for j, tube in enumerate(tubes):
+        if tube is not None:
+            if not lengths[j] > 0:
+                raise t.error(f"link.{j + 1}", f"link {j + 1} has no length to bend over", "give the arm's [dh] lengths")
+            hinge[j] = hinge_stiffness(tube, lengths[j])
+    link_modes = t.boolean("link_modes", default=any(x is not None for x in tubes),
+                           what="whether the compliant plant includes the links' bending hinges")
+    if link_modes and not any(x is not None for x in tubes):
+        raise t.error("link_modes", "true, but no [compliance.link.2] or [compliance.link.3] tube is given",
+                      "add the tubes' outer_diameter, wall, modulus and source, or set link_modes = false")
+    t.finish(allowed=("1", "2", "3", "link"))
     return Compliance(enabled=enabled, stiffness=(k[0], k[1], k[2]), backlash=(b[0], b[1], b[2]),
                       damping_ratio=zeta, include_backlash=with_backlash, sources=(src[0], src[1], src[2]),
-                      overrides=(ovr[0], ovr[1], ovr[2]), notch_q=notch_q)
+                      overrides=(ovr[0], ovr[1], ovr[2]), notch_q=notch_q, tubes=(tubes[0], tubes[1], tubes[2]),
+                      hinge=(hinge[0], hinge[1], hinge[2]), link_modes=link_modes)
 
 
 def dump_compliance(c: Compliance | None) -> list[str]:
@@ -210,4 +351,15 @@ def dump_compliance(c: Compliance | None) -> list[str]:
         if o.backlash_arcmin is not None:
             lines.append(f"backlash_arcmin = {o.backlash_arcmin!r}")
         lines.append(f"source = {json.dumps(o.source)}")
+    if any(x is not None for x in c.tubes):
+        lines.insert(lines.index(f"backlash = {'true' if c.include_backlash else 'false'}") + 1,
+                     f"link_modes = {'true' if c.link_modes else 'false'}  "
+                     "# the links' first bending modes (root hinges k_h = 3EI/L in series with the gearboxes)")
+    for j, tube in enumerate(c.tubes, start=1):
+        if tube is None:
+            continue
+        lines += ["", f"[compliance.link.{j}]",
+                  f"# link {j}'s tube, clamped at the gearbox flange: outer diameter and wall [m], Young's modulus [Pa]",
+                  f"outer_diameter = {tube.outer_diameter!r}", f"wall = {tube.wall!r}", f"modulus = {tube.modulus!r}",
+                  f"source = {json.dumps(tube.source)}"]
     return lines

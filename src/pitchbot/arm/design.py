@@ -941,7 +941,8 @@ def _parse(top: Table) -> Arm:
             default=Requirements.pitches_per_minute))
         qt.finish()
     compliance = parse_compliance(top.table("compliance", what="the drive train's compliance", optional=True),
-                                  tuple(m.drive_train.gearbox if m.drive_train is not None else None for m in motors))
+                                  tuple(m.drive_train.gearbox if m.drive_train is not None else None for m in motors),
+                                  lengths=(0.0, a2, a3))
     safety = _safety.read(top)
     top.finish()
     return Arm(a2=a2, a3=a3, base=base, links=tuple(links), joints=tuple(joints),  # type: ignore[arg-type]

@@ -250,10 +250,15 @@ class PlantConfig:
         for a design without the table); True: compliant (the design must have the table);
         False: rigid.
     stiffness_scale : float
-        Multiplies every gearbox stiffness of the compliant plant (a study knob; default 1).
+        Multiplies every spring of the compliant plant, gearbox and link hinge alike (a study knob;
+        default 1).
     backlash : bool
         Keep the design's gearbox backlash in the compliant plant (default True; False: a
         backlash-free spring-damper).
+    link_modes : bool or None
+        Include the links' first bending modes in the compliant plant (each tube's root hinge in
+        series with its gearbox, :mod:`pitchbot.arm.compliance`). None (default): the design's
+        ``[compliance] link_modes`` (true when it gives the tubes); False: the gearboxes alone.
     """
 
     mass_error: float = 0.05
@@ -269,6 +274,7 @@ class PlantConfig:
     compliance: bool | None = None
     stiffness_scale: float = 1.0
     backlash: bool = True
+    link_modes: bool | None = None
 
     def __post_init__(self) -> None:
         if self.true_arm is not None and not isinstance(self.true_arm, Arm):
@@ -287,6 +293,8 @@ class PlantConfig:
         if self.compliance not in (None, True, False):
             raise ThrowError(f"plant compliance must be True, False or None (the design's), got {self.compliance!r}")
         _positive("plant stiffness_scale", self.stiffness_scale)
+        if not (self.link_modes is None or isinstance(self.link_modes, bool)):
+            raise ThrowError(f"plant link_modes must be True, False or None (the design's), got {self.link_modes!r}")
 
     @classmethod
     def perfect(cls, **changes: Any) -> PlantConfig:

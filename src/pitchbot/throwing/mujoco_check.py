@@ -53,7 +53,7 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 
 __all__ = ["MujocoRelease", "arm_to_mjcf", "ball_sphere_inertia", "closed_loop", "compare", "compare_compliant",
-           "link_state", "replay", "set_initial_state"]
+           "deadband_torque", "link_state", "replay", "set_initial_state"]
 
 # DH α_i of the anthropomorphic arm (Siciliano §2.9.7): link 1 twists by π/2, links 2 and 3 not.
 _ALPHA = (math.pi / 2.0, 0.0, 0.0)
@@ -79,7 +79,8 @@ def _vec(v: Any) -> str:
 
 def arm_to_mjcf(arm: Arm, *, params: ArmParams | None = None, ball_mass: float | None = None,
                 ball_radius: float = 0.0367, ball_inertia: float | None = None, timestep: float = 2.5e-4,
-                weld_timeconst: float | None = None, spring: tuple[FloatArray, FloatArray] | None = None) -> str:
+                weld_timeconst: float | None = None, spring: tuple[FloatArray, FloatArray] | None = None,
+                hinge: tuple[FloatArray, FloatArray, float] | None = None, backlash: FloatArray | None = None) -> str:
     """MJCF text of the arm (no ball on the links) plus a welded free-body ball.
 
     Parameters
@@ -102,6 +103,14 @@ def arm_to_mjcf(arm: Arm, *, params: ArmParams | None = None, ball_mass: float |
     spring : (ndarray, ndarray), optional
         Gearbox stiffness k [N·m/rad] and damping c [N·m·s/rad] per joint, shape (3,) each: the
         compliant drive train (module docstring); None = rigid joints.
+    hinge : (ndarray, ndarray, float), optional
+        With ``spring``: each link's bending hinge, stiffness k_h and damping c_h per joint (∞
+        stiffness = no hinge on that link), and the armature ε [kg·m²] of the output flange that
+        splits the gearbox spring from the tube's: the link becomes flange body on hinge
+        ``g{i}`` (the gearbox, ``spring``) carrying the link on hinge ``q{i}`` (the tube).
+    backlash : ndarray, shape (3,), optional
+        With ``spring``: joints whose play β > 0 get no MuJoCo stiffness or damping on their
+        gearbox hinge; :func:`replay` applies the dead-zone torque through ``mjcb_passive``.
 
     Returns
     -------
@@ -125,6 +134,7 @@ def arm_to_mjcf(arm: Arm, *, params: ArmParams | None = None, ball_mass: float |
         '  <worldbody>',
     ]
     indent = "    "
+    dampers: list[tuple[int, float]] = []
     for i in range(3):
         r = _rx(_ALPHA[i])
         com = np.array([a[i], 0.0, 0.0]) + r @ np.asarray(p.com[i])
@@ -137,15 +147,32 @@ def arm_to_mjcf(arm: Arm, *, params: ArmParams | None = None, ball_mass: float |
             pose = f'pos="{_f(a[i - 1])} 0 0" quat="{_f(w)} {_f(x)} 0 0"'
         armature = _f(kr[i] ** 2 * im[i])
         if spring is not None:  # the rotor on its own hinge, the link on the gearbox spring
+            kg, cg = (0.0, 0.0) if backlash is not None and backlash[i] > 0 else (spring[0][i], spring[1][i])
+            split = hinge is not None and math.isfinite(float(hinge[0][i]))
             lines += [
                 f'{indent}<body name="rotor{i + 1}" {pose}>',
                 (f'{indent}  <joint name="m{i + 1}" type="hinge" axis="0 0 1" pos="0 0 0" '
                  f'armature="{armature}" damping="{_f(p.viscous[i])}"/>'),
                 # a rotor body needs a mass for MuJoCo; its spin inertia is the armature: 1 µg
                 f'{indent}  <inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>',
+            ]
+            if split:  # the output flange between the gearbox's spring and the tube's hinge
+                assert hinge is not None
+                lines += [
+                    f'{indent}  <body name="flange{i + 1}" pos="0 0 0">',
+                    (f'{indent}    <joint name="g{i + 1}" type="hinge" axis="0 0 1" pos="0 0 0" '
+                     f'armature="{_f(hinge[2])}" stiffness="{_f(kg)}"/>'),
+                    f'{indent}    <inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 1e-12"/>',
+                ]
+                indent += "  "
+                # the damper spans the pair (a tendon on g + q, below): on the light flange alone
+                # it would make an overdamped mode of rate c/ε no explicit step can follow
+                dampers.append((i + 1, cg))
+                kg, cg = float(hinge[0][i]), 0.0
+            lines += [
                 f'{indent}  <body name="link{i + 1}" pos="0 0 0">',
                 (f'{indent}    <joint name="q{i + 1}" type="hinge" axis="0 0 1" pos="0 0 0" '
-                 f'stiffness="{_f(spring[0][i])}" damping="{_f(spring[1][i])}"/>'),
+                 f'stiffness="{_f(kg)}" damping="{_f(cg)}"/>'),
             ]
             indent += "  "
         else:
@@ -157,7 +184,7 @@ def arm_to_mjcf(arm: Arm, *, params: ArmParams | None = None, ball_mass: float |
         lines.append(f'{indent}  <inertial pos="{_vec(com)}" mass="{_f(p.mass[i])}" fullinertia="{_vec(full)}"/>')
         indent += "  "
     lines.append(f'{indent}<site name="tip" pos="{_f(a[2])} 0 0"/>')
-    for _ in range(6 if spring is not None else 3):
+    while indent != "    ":
         indent = indent[:-2]
         lines.append(f"{indent}</body>")
     lines += [
@@ -171,8 +198,14 @@ def arm_to_mjcf(arm: Arm, *, params: ArmParams | None = None, ball_mass: float |
         (f'    <weld name="grip" body1="link3" body2="ball" relpose="{_f(a[2])} 0 0 1 0 0 0" '
         f'solref="{_f(tc)} 1" solimp="0.9999 0.9999 0.001 0.5 2"/>'),
         '  </equality>',
-        '  <actuator>',
     ]
+    if dampers:
+        lines.append('  <tendon>')
+        for j, cj in dampers:  # δ̇ = −(φ̇_g + φ̇_q): the gearbox-and-tube pair's damper, rotor to link
+            lines += [f'    <fixed name="damper{j}" damping="{_f(cj)}">',
+                      f'      <joint joint="g{j}" coef="1"/>', f'      <joint joint="q{j}" coef="1"/>', '    </fixed>']
+        lines.append('  </tendon>')
+    lines.append('  <actuator>')
     for i in range(3):
         on = f"m{i + 1}" if spring is not None else f"q{i + 1}"
         lines.append(f'    <motor name="m{i + 1}" joint="{on}" gear="1" ctrllimited="false"/>')
@@ -207,42 +240,74 @@ class MujocoRelease:
 
 
 def _model(arm: Arm, params: ArmParams | None, timestep: float, ball_radius: float,
-           ball_inertia: float | None, spring: tuple[FloatArray, FloatArray] | None = None) -> Any:
+           ball_inertia: float | None, spring: tuple[FloatArray, FloatArray] | None = None,
+           hinge: tuple[FloatArray, FloatArray, float] | None = None, backlash: FloatArray | None = None) -> Any:
     import mujoco
 
     xml = arm_to_mjcf(arm, params=params, timestep=timestep, ball_radius=ball_radius, ball_inertia=ball_inertia,
-                      spring=spring)
+                      spring=spring, hinge=hinge, backlash=backlash)
     return mujoco.MjModel.from_xml_string(xml)
 
 
+def _address(m: Any, name: str) -> int | None:
+    """qpos (= qvel: hinges before the free joint) address of joint ``name``, None if the model has none."""
+    try:
+        return int(m.jnt_qposadr[m.joint(name).id])
+    except KeyError:
+        return None
+
+
 def _joints(m: Any) -> tuple[list[int], list[int] | None, int, int]:
-    """qpos (= qvel: hinges before the free joint) addresses of the link hinges q1–q3, the rotor
-    hinges m1–m3 (None on a rigid model), and the ball's qpos and qvel addresses."""
+    """qpos (= qvel) addresses of the link hinges q1–q3, the rotor hinges m1–m3 (None on a rigid
+    model), and the ball's qpos and qvel addresses."""
     link = [int(m.jnt_qposadr[m.joint(f"q{i}").id]) for i in (1, 2, 3)]
-    rotor = [int(m.jnt_qposadr[m.joint(f"m{i}").id]) for i in (1, 2, 3)] if m.njnt == 7 else None
+    rotor = [int(m.jnt_qposadr[m.joint(f"m{i}").id]) for i in (1, 2, 3)] if _address(m, "m1") is not None else None
     ball = m.joint("ball").id
     return link, rotor, int(m.jnt_qposadr[ball]), int(m.jnt_dofadr[ball])
 
 
+def _gearbox_hinges(m: Any) -> list[int]:
+    """Per joint the address of the gearbox's hinge: the flange's ``g{i}`` on a split link, else ``q{i}``."""
+    out = []
+    for i in (1, 2, 3):
+        g = _address(m, f"g{i}")
+        out.append(g if g is not None else int(m.jnt_qposadr[m.joint(f"q{i}").id]))
+    return out
+
+
 def link_state(m: Any, d: Any) -> tuple[FloatArray, FloatArray]:
-    """The links' absolute joint angles and speeds (q = θ + φ on a compliant model)."""
+    """The links' absolute joint angles and speeds (q = θ + φ on a compliant model, θ + φ_g + φ_h on
+    a split link)."""
     link, rotor, _, _ = _joints(m)
     q, dq = d.qpos[link].copy(), d.qvel[link].copy()
     if rotor is not None:
         q += d.qpos[rotor]
         dq += d.qvel[rotor]
+        for j, g in enumerate(_gearbox_hinges(m)):
+            if g != link[j]:
+                q[j] += d.qpos[g]
+                dq[j] += d.qvel[g]
     return q, dq
 
 
 def set_initial_state(mujoco: Any, m: Any, d: Any, arm: Arm, q0: FloatArray, dq0: FloatArray,
-                      motor: tuple[FloatArray, FloatArray] | None = None) -> None:
+                      motor: tuple[FloatArray, FloatArray] | None = None,
+                      split: FloatArray | None = None) -> None:
     """Put the arm at (q0, dq0) with the ball welded to the tip; on a compliant model the rotors
-    at ``motor`` = (θ0, θ̇0) (default: at the links' state, no deflection)."""
+    at ``motor`` = (θ0, θ̇0) (default: at the links' state, no deflection). On a split link the
+    deflection θ − q is shared between the gearbox and the tube in the ratio ``split`` (3,), the
+    tube's share (k/k_h: the same torque through both springs)."""
     link, rotor, bq, bv = _joints(m)
     if rotor is not None:
         th, dth = motor if motor is not None else (q0, dq0)
         d.qpos[rotor], d.qvel[rotor] = th, dth
         d.qpos[link], d.qvel[link] = q0 - th, dq0 - dth
+        for j, g in enumerate(_gearbox_hinges(m)):
+            if g != link[j]:
+                share = 0.0 if split is None else float(split[j])
+                rel, drel = q0[j] - th[j], dq0[j] - dth[j]
+                d.qpos[link[j]], d.qvel[link[j]] = share * rel, share * drel
+                d.qpos[g], d.qvel[g] = (1.0 - share) * rel, (1.0 - share) * drel
     else:
         d.qpos[link], d.qvel[link] = q0, dq0
     mujoco.mj_kinematics(m, d)
@@ -272,10 +337,24 @@ def _state(mujoco: Any, m: Any, d: Any) -> _SEPARATION:
             d.qpos[bq:bq + 3].copy(), d.qvel[bv:bv + 3].copy(), rot @ d.qvel[bv + 3:bv + 6])
 
 
+def deadband_torque(delta: float, rate: float, stiffness: float, damping: float, backlash: float) -> float:
+    """The gearbox's torque on the link [N·m] at deflection δ [rad] and its rate [rad/s], for MuJoCo's
+    ``mjcb_passive``: written again from :mod:`pitchbot.arm.compliance`'s definition (zero inside the
+    play |δ| ≤ β/2, beyond it k(δ ∓ β/2) + cδ̇, a contact pushing only), not :func:`pitchbot.throwing.sim.spring_torque`."""
+    half = 0.5 * backlash
+    if delta > half:
+        return max(stiffness * (delta - half) + damping * rate, 0.0)
+    if delta < -half:
+        return min(stiffness * (delta + half) + damping * rate, 0.0)
+    return 0.0
+
+
 def replay(arm: Arm, q0: FloatArray, dq0: FloatArray, tau: FloatArray, period: float, t_separation: float, *,
            substeps: int = 2, params: ArmParams | None = None, ball_radius: float = 0.0367,
            ball_inertia: float | None = None, spring: tuple[FloatArray, FloatArray] | None = None,
-           motor: tuple[FloatArray, FloatArray] | None = None) -> MujocoRelease:
+           motor: tuple[FloatArray, FloatArray] | None = None,
+           hinge: tuple[FloatArray, FloatArray, float] | None = None,
+           backlash: FloatArray | None = None) -> MujocoRelease:
     """Apply a joint-torque sequence open loop in MuJoCo (zero-order hold at ``period``).
 
     The step that contains ``t_separation`` is split there (``opt.timestep`` set for one step):
@@ -298,6 +377,10 @@ def replay(arm: Arm, q0: FloatArray, dq0: FloatArray, tau: FloatArray, period: f
         As for :func:`arm_to_mjcf` (with ``spring`` the torques act on the rotors).
     motor : (ndarray, ndarray), optional
         The rotors' initial (θ0, θ̇0), shape (3,) each, on a compliant model.
+    hinge, backlash
+        As for :func:`arm_to_mjcf`: the links split at their bending hinges, and the gearboxes'
+        play (its dead zone applied by a ``mjcb_passive`` callback, :func:`deadband_torque`, on each
+        gearbox hinge; the initial deflection then holds the teeth in contact on the loaded side).
 
     Returns
     -------
@@ -307,9 +390,46 @@ def replay(arm: Arm, q0: FloatArray, dq0: FloatArray, tau: FloatArray, period: f
     import mujoco
 
     dt = period / substeps
-    m = _model(arm, params, dt, ball_radius, ball_inertia, spring)
+    m = _model(arm, params, dt, ball_radius, ball_inertia, spring, hinge, backlash)
     d = mujoco.MjData(m)
-    set_initial_state(mujoco, m, d, arm, np.asarray(q0, float), np.asarray(dq0, float), motor)
+    split = None
+    if hinge is not None and spring is not None:
+        k_g, k_h = np.asarray(spring[0], float), np.asarray(hinge[0], float)
+        # the tube's share of a deflection beyond the play: the same torque through both springs
+        split = np.where(np.isfinite(k_h), k_g / (k_g + np.where(np.isfinite(k_h), k_h, 1.0)), 0.0)
+    q0, dq0 = np.asarray(q0, float), np.asarray(dq0, float)
+    set_initial_state(mujoco, m, d, arm, q0, dq0, motor, split)
+    if backlash is not None and motor is not None and split is not None:
+        # the play is the gearbox's: the tube carries k_eff(|δ| − β/2), the gearbox the rest
+        link, _, _, _ = _joints(m)
+        for j, g in enumerate(_gearbox_hinges(m)):
+            if g != link[j]:
+                rel = q0[j] - motor[0][j]  # = −δ
+                excess = np.sign(rel) * max(abs(rel) - 0.5 * float(backlash[j]), 0.0)
+                d.qpos[link[j]] = float(split[j]) * excess
+                d.qpos[g] = rel - d.qpos[link[j]]
+        mujoco.mj_forward(m, d)
+    if backlash is not None and spring is not None and np.any(np.asarray(backlash) > 0):
+        gear = _gearbox_hinges(m)
+        dof = gear  # hinges come before the ball's free joint: qpos and qvel addresses are equal
+        k, c, b = (np.asarray(x, dtype=float) for x in (spring[0], spring[1], backlash))
+
+        def passive(_m: Any, data: Any) -> None:
+            for j in range(3):
+                if b[j] > 0:  # the hinge's angle is φ = −δ (link relative to rotor)
+                    data.qfrc_passive[dof[j]] += deadband_torque(-data.qpos[gear[j]], -data.qvel[dof[j]],
+                                                                 k[j], c[j], b[j])
+
+        mujoco.set_mjcb_passive(passive)
+    try:
+        return _replay_steps(mujoco, m, d, tau, period, t_separation, substeps)
+    finally:
+        mujoco.set_mjcb_passive(None)
+
+
+def _replay_steps(mujoco: Any, m: Any, d: Any, tau: FloatArray, period: float, t_separation: float,
+                  substeps: int) -> MujocoRelease:
+    dt = period / substeps
     state: _SEPARATION | None = None
     for k in range(tau.shape[0]):
         d.ctrl[:] = tau[k]
@@ -441,8 +561,9 @@ def compare(plan: Plan, *, controller: ControllerConfig | None = None, substeps:
 
 
 def compare_compliant(plan: Plan, *, substeps: int = 2, ball: Ball | None = None, env: Environment | None = None,
-                      stiffness_scale: float = 1.0) -> dict[str, Any]:
-    """:func:`compare` for the compliant drive train (backlash-free: MuJoCo's joint springs are linear).
+                      stiffness_scale: float = 1.0, link_modes: bool | None = False, backlash: bool = False,
+                      mujoco_substeps: int | None = None, flange_inertia: float = 1e-5) -> dict[str, Any]:
+    """:func:`compare` for the compliant drive train.
 
     The plan is thrown on pitchbot's compliant plant (the design's ``[compliance]`` stiffness ×
     ``stiffness_scale`` and damping, :func:`pitchbot.throwing.throw.compliant_drive`; nominal, no
@@ -454,6 +575,18 @@ def compare_compliant(plan: Plan, *, substeps: int = 2, ball: Ball | None = None
     rigid armature-only plant (the size of the compliance's own effect, which the first two must
     agree far better than).
 
+    With ``link_modes`` (None: the design's) the links bend: pitchbot's plant has each gearbox in
+    series with its tube's root hinge as one spring (:mod:`pitchbot.arm.compliance`), MuJoCo splits
+    the link at the hinge — a flange body of armature ``flange_inertia`` [kg·m²] on the gearbox's
+    spring carrying the link on the tube's spring (undamped springs,
+    the pair's damper c a tendon from rotor to link: the series pair is then exactly pitchbot's
+    spring-damper as the flange's inertia → 0). The flange's own mode, √((k_g + k_h)/ε), needs
+    MuJoCo's finer step ``mujoco_substeps`` (default: ω·dt ≤ 1.5); pitchbot keeps ``substeps``.
+    With ``backlash`` both have the gearboxes' play, MuJoCo through :func:`deadband_torque` on the
+    gearbox hinge; not together with the link modes (on a split link the play is the gearbox's
+    alone and the pair's damper spans both springs: inside the play MuJoCo's tube would still
+    carry its damper's torque, pitchbot's series element nothing — two models, not two engines).
+
     Returns
     -------
     dict
@@ -461,7 +594,8 @@ def compare_compliant(plan: Plan, *, substeps: int = 2, ball: Ball | None = None
         ``elastic_tip_speed_mps`` (|J(q)(q̇ − θ̇)| at separation in pitchbot: the part of the tip's
         velocity the motor encoders do not see), ``rigid_velocity_rel_diff`` and ``rigid_plate_diff_in``
         (pitchbot compliant vs rigid on the same torques), ``q_end_diff_rad`` (links, 20 ms after
-        separation), ``release_speed_mph``, the flights and MuJoCo's :class:`MujocoRelease`.
+        separation), ``release_speed_mph``, ``substeps`` (the replays' steps per period), the flights
+        and MuJoCo's :class:`MujocoRelease`.
     """
     from pitchbot.throwing.throw import (
         ControllerConfig,
@@ -474,11 +608,17 @@ def compare_compliant(plan: Plan, *, substeps: int = 2, ball: Ball | None = None
 
     ball = ball if ball is not None else plan.ball
     env = env if env is not None else plan.env
-    cfg = PlantConfig.perfect(coulomb=False, substeps=substeps, compliance=True, backlash=False,
-                              stiffness_scale=stiffness_scale)
+    comp = plan.arm.compliance
+    on = comp is not None and (comp.link_modes if link_modes is None else link_modes)
+    if backlash and on:
+        raise ValueError("compare_compliant compares the backlash (link_modes=False) and the link modes "
+                         "(backlash=False) one at a time: with both, the split link's play is a different model")
+    cfg = PlantConfig.perfect(coulomb=False, substeps=substeps, compliance=True, backlash=backlash,
+                              stiffness_scale=stiffness_scale, link_modes=link_modes)
     result = throw(plan, controller=ControllerConfig.perfect(), sensors=SensorConfig.perfect(),
                    release=ReleaseConfig.perfect(), plant=cfg, ball=ball, env=env)
     arm = result.arm
+    assert comp is not None  # the throw was compliant
     period = float(result.t[1] - result.t[0])
     t_sep = float(result.release.t)
     k_end = math.ceil(t_sep / period) + 40
@@ -493,7 +633,21 @@ def compare_compliant(plan: Plan, *, substeps: int = 2, ball: Ball | None = None
     spring = compliant_drive(arm, cfg, rigid).spring
     assert spring is not None
     k, c = np.asarray(spring.stiffness, dtype=float), np.asarray(spring.damping, dtype=float)
-    flex = core.compliant(rigid, k, c, np.zeros(3))
+    play = np.asarray(spring.backlash, dtype=float)
+    hinge = None
+    sub = substeps
+    gear = (k, c)
+    if on:
+        k_h = np.asarray(comp.hinge, dtype=float) * stiffness_scale
+        k_g = np.asarray(comp.stiffness, dtype=float) * stiffness_scale
+        k_g = np.where(np.isfinite(k_h), k_g, k)
+        hinge = (k_h, np.zeros(3), float(flange_inertia))
+        gear = (k_g, c)  # on a split link c is the pair's damper, rotor to link (arm_to_mjcf)
+        w_f = math.sqrt(float(np.max(np.where(np.isfinite(k_h), k_g + k_h, 0.0))) / flange_inertia)
+        sub = mujoco_substeps or max(substeps, math.ceil(w_f * period / 1.5))
+    elif mujoco_substeps:
+        sub = mujoco_substeps
+    flex = core.compliant(rigid, k, c, play)
     xs, vs, xk, _ = core.rk4_open_loop(flex, np.concatenate([q0, th0]), np.concatenate([dq0, dth0]), tau, period,
                                        t_sep, substeps=substeps)
     q_p, dq_p = xs[:3], vs[:3]
@@ -501,9 +655,9 @@ def compare_compliant(plan: Plan, *, substeps: int = 2, ball: Ball | None = None
     delta_b = np.array([[0.0, 0.0, 0.0], [0.0, -im3, -kr3 * im3], [0.0, -kr3 * im3, 0.0]])
     q_r, dq_r, _, _ = core.rk4_open_loop(replace(rigid, delta_b=delta_b), q0, dq0, tau, period, t_sep,
                                          substeps=substeps)
-    mj = replay(arm, q0, dq0, tau, period, t_sep, substeps=substeps, params=free, ball_radius=ball.radius,
-                ball_inertia=ball_sphere_inertia(arm.payload.ball_mass, ball.radius), spring=(k, c),
-                motor=(th0, dth0))
+    mj = replay(arm, q0, dq0, tau, period, t_sep, substeps=sub, params=free, ball_radius=ball.radius,
+                ball_inertia=ball_sphere_inertia(arm.payload.ball_mass, ball.radius), spring=gear,
+                motor=(th0, dth0), hinge=hinge, backlash=play if np.any(play > 0) else None)
     v_p, v_r = arm.tip_velocity(q_p, dq_p), arm.tip_velocity(q_r, dq_r)
     f_p = _fly(arm, arm.forward_kinematics(q_p), v_p, arm.jacobian(q_p)[3:] @ dq_p, ball, env)
     f_r = _fly(arm, arm.forward_kinematics(q_r), v_r, arm.jacobian(q_r)[3:] @ dq_r, ball, env)
@@ -518,6 +672,7 @@ def compare_compliant(plan: Plan, *, substeps: int = 2, ball: Ball | None = None
         "rigid_plate_diff_in": _plate_distance_in(f_r, f_p),
         "q_end_diff_rad": float(np.max(np.abs(mj.q_end - xk[-1, :3]))),
         "release_speed_mph": speed / MPH,
+        "substeps": sub,
         "flight_pitchbot": f_p, "flight_pitchbot_rigid": f_r, "flight_mujoco": f_mj, "mujoco": mj,
     }
 

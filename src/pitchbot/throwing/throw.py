@@ -240,15 +240,19 @@ def is_compliant(arm: Arm, cfg: PlantConfig) -> bool:
 
 def compliant_drive(arm: Arm, cfg: PlantConfig, drive: core.Drive) -> core.Drive:
     """``drive`` with the design's gearbox compliance (:func:`pitchbot.throwing.sim.compliant`): stiffness
-    × ``cfg.stiffness_scale``, backlash (unless ``cfg.backlash`` is off), and the damper c = 2ζ√(k·J_red) of
+    (the gearbox's, in series with the link's bending hinge when ``cfg.link_modes``, the design's by
+    default: :meth:`pitchbot.arm.compliance.Compliance.joint_stiffness`) × ``cfg.stiffness_scale``, backlash (unless ``cfg.backlash`` is off), and the damper c = 2ζ√(k·J_red) of
     :func:`pitchbot.arm.compliance.damping_coefficient` with the nominal motor inertia k_r²·I_m and
     the link's own diagonal inertia B_l,jj at the design's release pose, ball in the hand."""
     from pitchbot.arm.compliance import damping_coefficient
 
     c = arm.compliance
     assert c is not None  # is_compliant checked it
-    k0, j_m, j_l = gearbox_inertias(arm)
-    k = k0 * cfg.stiffness_scale
+    _, j_m, j_l = gearbox_inertias(arm)
+    if cfg.link_modes and not any(x is not None for x in c.tubes):
+        raise ThrowError("PlantConfig(link_modes=True) needs the links' tubes: add [compliance.link.2] and/or "
+                         "[compliance.link.3] to the design file (pitchbot.arm.compliance)")
+    k = c.joint_stiffness(cfg.link_modes) * cfg.stiffness_scale  # the gearbox, in series with the link's hinge
     backlash = np.asarray(c.backlash) if cfg.backlash else np.zeros(3)
     return core.compliant(drive, k, damping_coefficient(c.damping_ratio, k, j_m, j_l), backlash)
 
