@@ -1064,36 +1064,43 @@ if HAVE_NUMBA:
 
     @_nb.njit(cache=True)
     def _rk4_spring_one(pn, sp, x, v, r, a0, s0, h, tc, kr, eta, smax, band, volt):  # pragma: no cover
-        """One RK4 step of the compliant state in place: x = (q, θ), v = (q̇, θ̇), 6 each."""
+        """One RK4 step of the compliant state in place: x = (q, θ), v = (q̇, θ̇), 6 each.
+
+        In scalars, as :func:`_rk4_one` (no array allocated: this is the inner loop; the version
+        with stage arrays allocated 8 per step, more than the step's own arithmetic)."""
         hh = 0.5 * h
-        k1 = _stage_spring(pn, sp, x[0], x[1], x[2], v[0], v[1], v[2], x[3], x[4], x[5], v[3], v[4], v[5],
-                           r, a0, s0, tc, kr, eta, smax, band, volt)
-        y2 = np.empty(6)
-        z2 = np.empty(6)
-        for j in range(6):
-            y2[j] = x[j] + hh * v[j]
-            z2[j] = v[j] + hh * k1[j]
-        k2 = _stage_spring(pn, sp, y2[0], y2[1], y2[2], z2[0], z2[1], z2[2], y2[3], y2[4], y2[5], z2[3], z2[4],
-                           z2[5], r, a0, s0 + hh, tc, kr, eta, smax, band, volt)
-        y3 = np.empty(6)
-        z3 = np.empty(6)
-        for j in range(6):
-            y3[j] = x[j] + hh * z2[j]
-            z3[j] = v[j] + hh * k2[j]
-        k3 = _stage_spring(pn, sp, y3[0], y3[1], y3[2], z3[0], z3[1], z3[2], y3[3], y3[4], y3[5], z3[3], z3[4],
-                           z3[5], r, a0, s0 + hh, tc, kr, eta, smax, band, volt)
-        y4 = np.empty(6)
-        z4 = np.empty(6)
-        for j in range(6):
-            y4[j] = x[j] + h * z3[j]
-            z4[j] = v[j] + h * k3[j]
-        k4 = _stage_spring(pn, sp, y4[0], y4[1], y4[2], z4[0], z4[1], z4[2], y4[3], y4[4], y4[5], z4[3], z4[4],
-                           z4[5], r, a0, s0 + h, tc, kr, eta, smax, band, volt)
+        x1, x2, x3, x4, x5, x6 = x[0], x[1], x[2], x[3], x[4], x[5]
+        v1, v2, v3, v4, v5, v6 = v[0], v[1], v[2], v[3], v[4], v[5]
+        a1, a2, a3, a4, a5, a6 = _stage_spring(pn, sp, x1, x2, x3, v1, v2, v3, x4, x5, x6, v4, v5, v6,
+                                               r, a0, s0, tc, kr, eta, smax, band, volt)
+        # stage 2 at x + h/2·v, v + h/2·k1
+        b1, b2, b3, b4, b5, b6 = v1 + hh * a1, v2 + hh * a2, v3 + hh * a3, v4 + hh * a4, v5 + hh * a5, v6 + hh * a6
+        c1, c2, c3, c4, c5, c6 = _stage_spring(pn, sp, x1 + hh * v1, x2 + hh * v2, x3 + hh * v3, b1, b2, b3,
+                                               x4 + hh * v4, x5 + hh * v5, x6 + hh * v6, b4, b5, b6,
+                                               r, a0, s0 + hh, tc, kr, eta, smax, band, volt)
+        # stage 3 at x + h/2·(v + h/2·k1), v + h/2·k2
+        d1, d2, d3, d4, d5, d6 = v1 + hh * c1, v2 + hh * c2, v3 + hh * c3, v4 + hh * c4, v5 + hh * c5, v6 + hh * c6
+        e1, e2, e3, e4, e5, e6 = _stage_spring(pn, sp, x1 + hh * b1, x2 + hh * b2, x3 + hh * b3, d1, d2, d3,
+                                               x4 + hh * b4, x5 + hh * b5, x6 + hh * b6, d4, d5, d6,
+                                               r, a0, s0 + hh, tc, kr, eta, smax, band, volt)
+        # stage 4 at x + h·(v + h/2·k2), v + h·k3
+        f1, f2, f3, f4, f5, f6 = v1 + h * e1, v2 + h * e2, v3 + h * e3, v4 + h * e4, v5 + h * e5, v6 + h * e6
+        g1, g2, g3, g4, g5, g6 = _stage_spring(pn, sp, x1 + h * d1, x2 + h * d2, x3 + h * d3, f1, f2, f3,
+                                               x4 + h * d4, x5 + h * d5, x6 + h * d6, f4, f5, f6,
+                                               r, a0, s0 + h, tc, kr, eta, smax, band, volt)
         h6 = h / 6.0
-        for j in range(6):
-            xj = x[j] + h6 * (v[j] + 2.0 * z2[j] + 2.0 * z3[j] + z4[j])
-            v[j] = v[j] + h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-            x[j] = xj
+        x[0] = x1 + h6 * (v1 + 2.0 * b1 + 2.0 * d1 + f1)
+        x[1] = x2 + h6 * (v2 + 2.0 * b2 + 2.0 * d2 + f2)
+        x[2] = x3 + h6 * (v3 + 2.0 * b3 + 2.0 * d3 + f3)
+        x[3] = x4 + h6 * (v4 + 2.0 * b4 + 2.0 * d4 + f4)
+        x[4] = x5 + h6 * (v5 + 2.0 * b5 + 2.0 * d5 + f5)
+        x[5] = x6 + h6 * (v6 + 2.0 * b6 + 2.0 * d6 + f6)
+        v[0] = v1 + h6 * (a1 + 2.0 * c1 + 2.0 * e1 + g1)
+        v[1] = v2 + h6 * (a2 + 2.0 * c2 + 2.0 * e2 + g2)
+        v[2] = v3 + h6 * (a3 + 2.0 * c3 + 2.0 * e3 + g3)
+        v[3] = v4 + h6 * (a4 + 2.0 * c4 + 2.0 * e4 + g4)
+        v[4] = v5 + h6 * (a5 + 2.0 * c5 + 2.0 * e5 + g5)
+        v[5] = v6 + h6 * (a6 + 2.0 * c6 + 2.0 * e6 + g6)
 
     @_nb.njit(cache=True)
     def _step(pn, visc, coul, sp, comp, x, v, r, a0, s0, h, tc, kr, eta, smax, band, volt):  # pragma: no cover
