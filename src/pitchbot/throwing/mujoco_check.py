@@ -16,8 +16,11 @@ hinges on the same axis: a rotor body on hinge ``m{i}`` (the motor angle θ, arm
 the friction as its damping, the actuator on it) carrying the link on hinge ``q{i}``, whose angle
 is then relative, φ = q − θ, with the gearbox as MuJoCo's joint ``stiffness`` k and ``damping`` c:
 its passive force −kφ − cφ̇ is the gearbox torque kδ + cδ̇ on the link (δ = θ − q) and its
-reaction on the rotor — the two-inertia model of pitchbot's compliant plant, backlash-free
-(MuJoCo's joint springs are linear).
+reaction on the rotor — the two-inertia model of pitchbot's compliant plant. The gearboxes'
+backlash is a ``mjcb_passive`` callback on that hinge (:func:`deadband_torque`; MuJoCo's joint
+springs are linear). With ``hinge`` links 2 and 3 are split at their tubes' bending hinges: a
+flange body on the gearbox's spring (hinge ``g{i}``) carries the link on the tube's (``q{i}``),
+a tendon damper spanning the two.
 
 :func:`replay` runs a recorded joint-torque sequence open loop in MuJoCo;
 :func:`compare` runs the same sequence in pitchbot's plant (:func:`pitchbot.throwing.sim.rk4_open_loop`,

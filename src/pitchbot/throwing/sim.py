@@ -35,7 +35,9 @@ Compliant drive train (optional, ``Drive.spring``)
     model (``PlantConfig.armature_only``): the rotors' gyroscopic coupling (k_r3·I_m3 in B23) is
     neglected, as in Spong's reduced model. The encoders read θ (they are on the motors); the
     position trigger compares θ; the ball leaves with the link's (q, q̇). A throw starts at
-    rest with each gearbox deflected by the static load g(q₀) (:func:`static_motor_angle`).
+    rest with each gearbox deflected by the static load g(q₀) (:func:`static_motor_angle`). With
+    the links' first bending modes (:mod:`pitchbot.arm.compliance`) the spring k is the gearbox in
+    series with the link tube's root hinge, k_g·k_h/(k_g + k_h): the same plant, softer springs.
 Integration
     classical RK4 with a fixed step ``dt`` that divides the control period; the step that
     contains a throw's separation instant is split there, so the release state is the
@@ -278,7 +280,8 @@ class JointSpring:
     Attributes
     ----------
     stiffness, damping : ndarray, shape (3,) or (N, 3)
-        k [N·m/rad] and c [N·m·s/rad] of each gearbox (:mod:`pitchbot.arm.compliance`).
+        k [N·m/rad] and c [N·m·s/rad] of each gearbox, or of the gearbox in series with its link's
+        bending hinge (:mod:`pitchbot.arm.compliance`).
     backlash : ndarray, shape (3,)
         Total play β [rad].
     motor_inertia : ndarray, shape (3,) or (N, 3)
