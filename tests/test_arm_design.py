@@ -30,10 +30,10 @@ OPTIONAL |= {("motor", i, k) for i, m in BASE["motor"].items() if "catalog_motor
 OPTIONAL |= {("spin_device", k) for k in ("rotor_inertia", "spin_rate_sd", "axis_sd")}
 OPTIONAL |= {("requirements", "pitches_per_minute")}  # default 2 per minute (pitchbot.arm.design.Requirements)
 # pitchbot.arm.compliance: defaults, and a joint's figures may be missing while the compliance is not enabled
-OPTIONAL |= {("compliance", k) for k in ("enabled", "damping_ratio", "backlash", "notch_q")}
+OPTIONAL |= {("compliance", k) for k in ("enabled", "damping_ratio", "backlash", "notch_q", "link_modes")}
 OPTIONAL |= {("compliance", "3", k) for k in ("stiffness_nm_per_arcmin", "backlash_arcmin")}
 STRING_KEYS = {"name", "model", "source", "catalog_motor", "catalog_drive", "catalog_gearbox"}
-BOOLEAN_KEYS = {"enabled", "backlash"}  # [compliance] switches
+BOOLEAN_KEYS = {"enabled", "backlash", "link_modes"}  # [compliance] switches
 VECTOR_KEYS = {"com", "inertia", "q", "throw_axis", "axis_zero", "stop_min", "stop_max", "stop_stiffness",
                "stop_damping", "absorber_energy", "brake_torque", "brake_delay", "net_min", "net_max"}
 
