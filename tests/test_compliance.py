@@ -113,7 +113,8 @@ def _setup(plant: th.PlantConfig, sensors: th.SensorConfig, controller: th.Contr
 
 @pytest.mark.skipif(not sim.HAVE_NUMBA, reason="needs numba")
 def test_compiled_compliant_loop_equals_numpy_loop():
-    # the compiled loop against the vectorised numpy loop (different code, same maths), with backlash,
+    # the compiled loop against the vectorised numpy loop (different code, same maths; it guards the scalar
+    # compliant RK4 step, which replaced one with stage arrays, bit-identical), with backlash, the links' modes,
     # one perturbed design per throw and a position trigger on the motor encoder; exact sensors: one encoder
     # count flipped by round-off (1e-10 rad) changes the throw by more than the tolerance, in both engines
     drive, ctrl, sens, ref = _setup(th.PlantConfig(), th.SensorConfig.perfect(), th.ControllerConfig.perfect(), n=3,
@@ -484,7 +485,7 @@ def test_mujoco_with_the_links_split_at_their_hinges_agrees(pitch_plan):
     # MuJoCo splits links 2 and 3 at the tube's hinge: a flange body (armature 1e-5 kg·m²) on the gearbox's
     # spring carrying the link on the tube's; pitchbot has one series spring. Backlash-free, on the same
     # torques. MuJoCo's finer step (ω_flange·dt ≤ 1.5: 171 steps a period) makes its weld stiffer than in the
-    # gearbox comparison; the flange's inertia is 2e-6 of the elbow's. Measured 5.1e-8 and 1.6e-4 in.
+    # gearbox comparison; the flange's 1e-5 kg·m² is 2e-5 of the forearm's inertia about the elbow. Measured 5.1e-8 and 1.6e-4 in.
     c = mjcf.compare_compliant(pitch_plan, link_modes=True)
     assert c["substeps"] > 100
     assert c["tip_velocity_rel_diff"] < 1e-6 and c["plate_diff_in"] < 0.003 and c["q_end_diff_rad"] < 1e-6
