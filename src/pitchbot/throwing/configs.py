@@ -55,6 +55,14 @@ class ControllerConfig:
         two-inertia frequency of the design's ``[compliance]`` figures at the measured pose,
         :class:`pitchbot.throwing.sim.ControlLaw`); None = no notch; "design" (default): the
         design's ``[compliance] notch_q`` when its compliance is enabled, else none.
+    windup : bool or "design"
+        Feed forward the gearboxes' wind-up: the feedback compares the motor encoders with the
+        motor-side reference θ_d = q_d + τ_l(q_d, q̇_d, q̈_d)/k (and θ̇_d its derivative), τ_l the
+        links' inverse dynamics along the plan and k the design's gearbox stiffness: the motor
+        angle that puts an elastic joint's link on the plan (Spong 1987, eq. for the motor
+        angle of the reduced model; De Luca's flat output of the elastic joint). Without it the
+        controller holds the motors, not the links, on the plan and the links lag by τ_l/k.
+        "design" (default): on when the design's compliance is enabled, else off.
     """
 
     law: Literal["computed_torque", "pd_gravity"] = "computed_torque"
@@ -63,6 +71,7 @@ class ControllerConfig:
     rate_hz: float = 2000.0
     delay_samples: int = 1
     notch_q: float | Literal["design"] | None = "design"
+    windup: bool | Literal["design"] = "design"
 
     def __post_init__(self) -> None:
         if self.law not in ("computed_torque", "pd_gravity"):
@@ -72,6 +81,8 @@ class ControllerConfig:
         _positive("controller rate_hz", self.rate_hz)
         if self.notch_q != "design":
             _positive("controller notch_q", self.notch_q, allow_none=True)
+        if self.windup not in (True, False, "design"):
+            raise ThrowError(f"controller windup must be True, False or 'design', got {self.windup!r}")
         if self.delay_samples not in (0, 1):
             raise ThrowError(f"controller delay_samples must be 0 or 1, got {self.delay_samples!r}")
         if self.bandwidth_hz > self.rate_hz / 10:
@@ -161,6 +172,14 @@ class ReleaseConfig:
         The position trigger's joint (1–3); default the fastest at the planned release.
     latency_bias : float
         Mean delay above what the trigger compensates (a calibration residual) [s].
+    aim : {"plan", "model", "design"}
+        What the compensated delay aims at. "plan": the planned release state (the delay is the
+        mechanism's, :func:`pitchbot.arm.release.effective_delay`). "model": also the elastic
+        state the motor encoders cannot see: the trigger is calibrated on a throw of the
+        design's NOMINAL compliant model (nominal masses and friction, the design's gearbox
+        figures, the same controller, no jitter), its plate miss turned into a release-time
+        shift along ∂plate/∂t (:func:`pitchbot.throwing.throw.aim_release`). "design"
+        (default): "model" when the design's compliance is enabled, else "plan".
     """
 
     trigger: Literal["time", "position", "predict"] = DEFAULT_TRIGGER  # type: ignore[assignment]
@@ -170,8 +189,11 @@ class ReleaseConfig:
     latency_nominal: float | None = None
     trigger_joint: int | None = None
     latency_bias: float = 0.0
+    aim: Literal["plan", "model", "design"] = "design"
 
     def __post_init__(self) -> None:
+        if self.aim not in ("plan", "model", "design"):
+            raise ThrowError(f"release aim must be 'plan', 'model' or 'design', got {self.aim!r}")
         if self.trigger not in TRIGGERS:
             raise ThrowError(f"release trigger must be one of {', '.join(TRIGGERS)}, got {self.trigger!r}")
         _positive("release latency", self.latency, allow_none=True, allow_zero=True)

@@ -66,11 +66,14 @@ __all__ = [
     "SimulatedRelease",
     "ThrowError",
     "ThrowResult",
+    "aim_release",
+    "link_model",
     "physical_arm",
     "release_plan",
     "release_trigger",
     "throw",
     "throw_batch",
+    "windup_stiffness",
 ]
 
 
@@ -90,7 +93,8 @@ class _Setup:
     ball: Ball
     env: Environment
     ctrl: core.ControlLaw
-    ref: core.Reference
+    ref: core.Reference  # the controller's: the motors' reference with the wind-up feed-forward
+    link_ref: core.Reference  # the plan at the control samples (the links' reference)
 
 
 def _setup(plan: Plan, controller: ControllerConfig | None, sensors: SensorConfig | None,
@@ -102,11 +106,31 @@ def _setup(plan: Plan, controller: ControllerConfig | None, sensors: SensorConfi
     plant = plant or PlantConfig()
     arm = plan.arm
     ctrl = control_law(arm, controller)
-    ref = reference_trajectory(arm, plan, ctrl.period, plant.settle, lead=(ctrl.delay + 0.5) * ctrl.period)
+    lead = (ctrl.delay + 0.5) * ctrl.period
+    link_ref = reference_trajectory(arm, plan, ctrl.period, plant.settle, lead=lead)
+    k = windup_stiffness(arm, controller)
+    ref = link_ref if k is None else reference_trajectory(arm, plan, ctrl.period, plant.settle, lead=lead, windup=k)
     return _Setup(controller=controller, sensors=sensors or SensorConfig(), release=release or ReleaseConfig(),
                   plant=plant, rng=_rng(rng), arm=arm, plant_arm=physical_arm(plan, plant), batter=batter if batter is not None else plan.batter,
                   ball=ball if ball is not None else plan.ball, env=env if env is not None else plan.env,
-                  ctrl=ctrl, ref=ref)
+                  ctrl=ctrl, ref=ref, link_ref=link_ref)
+
+
+def _design_compliant(arm: Arm) -> bool:
+    """Whether the design's ``[compliance]`` is enabled (the "design" defaults of the controller and trigger)."""
+    return arm.compliance is not None and arm.compliance.enabled
+
+
+def windup_stiffness(arm: Arm, cfg: ControllerConfig) -> FloatArray | None:
+    """The gearbox stiffness k (3,) [N·m/rad] the wind-up feed-forward uses (``ControllerConfig.windup``),
+    or None when it is off (always off without the design's ``[compliance]`` figures)."""
+    on = _design_compliant(arm) if cfg.windup == "design" else bool(cfg.windup)
+    if not on:
+        return None
+    if arm.compliance is None or arm.compliance.missing:
+        raise ThrowError("ControllerConfig(windup=True) feeds forward the gearboxes' wind-up: the design needs "
+                         "every joint's [compliance] figures")
+    return np.asarray(arm.compliance.stiffness, dtype=float)
 
 
 def physical_arm(plan: Plan, plant: PlantConfig) -> Arm:
@@ -121,13 +145,22 @@ def physical_arm(plan: Plan, plant: PlantConfig) -> Arm:
     return arm
 
 
-def reference_trajectory(arm: Arm, plan: Plan, period: float, settle: float, lead: float = 0.0) -> core.Reference:
+def reference_trajectory(arm: Arm, plan: Plan, period: float, settle: float, lead: float = 0.0,
+                         windup: FloatArray | None = None) -> core.Reference:
     """The desired motion at the control samples.
 
     ``lead`` [s]: the command computed at t_k is held over [t_k + d·T, t_k + (d+1)·T] (d the
     computation delay), so the feed-forward acceleration and torque are taken at the middle of
     that interval, t_k + (d + ½)·T — the ZOH's half-sample lag and the delay compensated in
     the feed-forward (the feedback still compares with the reference at t_k).
+
+    ``windup`` (3,) [N·m/rad]: the gearbox stiffnesses k of the wind-up feed-forward
+    (``ControllerConfig.windup``): the position and velocity references become the motors',
+    θ_d = q_d + τ_l/k and θ̇_d = q̇_d + τ̇_l/k, τ_l = B_l(q_d)q̈_d + C q̇_d + g the links' own inverse
+    dynamics (no rotors, no friction: those act on the motors), with the ball while the plan
+    holds it. For the elastic joint J_m θ̈ + k(θ − q) = τ, B_l q̈ + n = k(θ − q) (Spong 1987) this
+    is the motor motion that puts the link exactly on the plan (the link angle is the flat
+    output, De Luca 1998); τ̇_l by central differences of the exact plan (±10 µs).
     """
     traj = plan.trajectory
     duration = float(traj.duration)
@@ -136,6 +169,7 @@ def reference_trajectory(arm: Arm, plan: Plan, period: float, settle: float, lea
     t = (np.arange(K) * period).astype(float)
 
     def sample(times: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        times = np.maximum(times, 0.0)  # before t = 0 the arm holds its start pose (the plan starts at rest)
         inside = times <= duration
         q, dq, ddq = (np.empty((len(times), 3)) for _ in range(3))
         q[inside], dq[inside], ddq[inside] = traj(times[inside])
@@ -152,7 +186,32 @@ def reference_trajectory(arm: Arm, plan: Plan, period: float, settle: float, lea
             tau_ff[mask] = dyn.inverse_dynamics(p, q_ff[mask], dq_ff[mask], ddq_ff[mask])
             g_d[mask] = dyn.gravity_torque(p, q[mask])
             inertia[mask] = np.diagonal(dyn.mass_matrix(p, q[mask]), axis1=-2, axis2=-1)
+    if windup is not None:
+        k = np.asarray(windup, dtype=float)
+        if k.shape != (3,) or not np.all(np.isfinite(k)) or np.any(k <= 0):
+            raise ThrowError(f"windup stiffness must be 3 finite numbers > 0 N·m/rad, got {windup!r}")
+        h = 1e-5
+        link_held, link_free = (link_model(arm.params(with_ball=b)) for b in (True, False))
+
+        def deflection(times: FloatArray) -> FloatArray:
+            qs, dqs, ddqs = sample(times)
+            tau = np.empty((K, 3))
+            for mask, p in ((held, link_held), (~held, link_free)):  # the sample's ball state, not the shifted time's
+                if mask.any():
+                    tau[mask] = dyn.inverse_dynamics(p, qs[mask], dqs[mask], ddqs[mask])
+            return tau / k
+
+        q = q + deflection(t)
+        dq = dq + (deflection(t + h) - deflection(t - h)) / (2.0 * h)
     return core.Reference(q, dq, ddq_ff, tau_ff, g_d, inertia, held)
+
+
+def link_model(p: ArmParams) -> ArmParams:
+    """The links alone of ``p``: no rotor inertia, no friction (both are the motors' in the
+    elastic-joint model, :mod:`pitchbot.arm.compliance`)."""
+    z = np.zeros(3)
+    return ArmParams.make(a2=p.a2, a3=p.a3, mass=p.mass, com=p.com, inertia=p.inertia, rotor_inertia=z,
+                          gear_ratio=p.gear_ratio, viscous=z, coulomb=z, gravity=p.gravity)
 
 
 def control_law(arm: Arm, cfg: ControllerConfig) -> core.ControlLaw:
@@ -217,10 +276,7 @@ def gearbox_inertias(arm: Arm) -> tuple[FloatArray, FloatArray, FloatArray]:
     assert arm.compliance is not None
     nominal = arm.params(with_ball=True)
     j_m = nominal.gear_ratio ** 2 * nominal.rotor_inertia
-    z = np.zeros(3)
-    link = ArmParams.make(a2=nominal.a2, a3=nominal.a3, mass=nominal.mass, com=nominal.com, inertia=nominal.inertia,
-                          rotor_inertia=z, gear_ratio=nominal.gear_ratio, viscous=z, coulomb=z, gravity=nominal.gravity)
-    j_l = np.diagonal(dyn.mass_matrix(link, np.asarray(arm.release_q, dtype=float)))
+    j_l = np.diagonal(dyn.mass_matrix(link_model(nominal), np.asarray(arm.release_q, dtype=float)))
     return np.asarray(arm.compliance.stiffness, dtype=float), np.asarray(j_m, dtype=float), np.asarray(j_l, dtype=float)
 
 
@@ -334,6 +390,72 @@ def release_trigger(plan: Plan, cfg: ReleaseConfig, rp: ReleasePlan, ref: core.R
     gain = rp.plate_jacobian.T @ d / float(d @ d)
     return core.Trigger(mode="predict", delay=delay, arm_time=arm_time, gain=gain, t_target=t_r,
                         compensate=rp.compensate, ready=ctrl.delay)
+
+
+#: Iterations of :func:`aim_release` (each one nominal closed-loop throw and flight); it stops early once
+#: the nominal miss is below :data:`AIM_TOLERANCE`.
+AIM_ITERATIONS = 4
+#: The nominal plate miss [m] at which :func:`aim_release` stops (0.01 in).
+AIM_TOLERANCE = 2.54e-4
+
+
+def _aims_at_model(arm: Arm, cfg: ReleaseConfig) -> bool:
+    return _design_compliant(arm) if cfg.aim == "design" else cfg.aim == "model"
+
+
+def _aim(su: _Setup, plan: Plan, rp: ReleasePlan) -> ReleasePlan:
+    """``rp`` with its compensated delay calibrated on the design's nominal compliant model
+    (``ReleaseConfig.aim``): the nominal closed-loop throw's plate miss Δp moves the fire time by
+    d·Δp/|d|² (d = ∂plate/∂t, the least-squares time shift of the predicting trigger), repeated
+    (a fixed-point iteration) until the miss is below :data:`AIM_TOLERANCE`; the best iterate is kept."""
+    from dataclasses import replace
+
+    from pitchbot.ball.flight import fly_batch
+    from pitchbot.units import FT
+
+    arm = su.arm
+    if arm.compliance is None or arm.compliance.missing:
+        raise ThrowError("ReleaseConfig(aim='model') calibrates the trigger on the design's compliant model: the "
+                         "design needs every joint's [compliance] figures")
+    nominal = replace(su.plant, mass_error=0.0, friction_error=0.0, true_arm=None, compliance=True)
+    drive = plant_drive(arm, nominal, plant_factors(nominal, 1, None))
+    sens = sensor_model(arm, replace(su.sensors, noise_counts=0.0), su.ctrl.period)
+    delay = np.array([rp.mechanism.dead_time + rp.separation_extra])  # the mean: no jitter
+    target = np.array([plan.summary["plate_x"], plan.summary["plate_z"]]) * FT
+    d = rp.plate_rate
+    best, best_miss = rp, math.inf
+    for _ in range(AIM_ITERATIONS):
+        trig = release_trigger(plan, su.release, rp, su.ref, su.ctrl, delay)
+        s = core.simulate(drive, su.ctrl, sens, su.ref, su.ref.q[0][None], su.ref.dq[0][None], None,
+                          substeps=su.plant.substeps, dq_limit=arm.dq_max, trigger=trig)
+        assert s.t_separation is not None
+        if not np.isfinite(s.t_separation[0]):
+            raise ThrowError(f"aiming the {su.release.trigger} trigger on the nominal compliant model: it never "
+                             "released the ball (use ReleaseConfig(aim='plan'))")
+        q_rel, dq_rel = s.q_release, s.dq_release
+        _, _, _, dvec, _ = _separate(arm, rp, q_rel, dq_rel, _ddq_at(plan, s.t_separation), su.ball.radius)
+        pos, vel, spin = _ball_state(arm, plan, q_rel, dq_rel)
+        b = fly_batch(pos, vel + arm.vector_to_statcast(dvec), spin, ball=su.ball, env=su.env)
+        miss = np.array([b.plate_x[0], b.plate_z[0]]) - target
+        if not np.all(np.isfinite(miss)):
+            raise ThrowError("aiming the trigger on the nominal compliant model: its ball never reached the plate")
+        if float(np.linalg.norm(miss)) < best_miss:
+            best, best_miss = rp, float(np.linalg.norm(miss))
+        if best_miss < AIM_TOLERANCE:
+            break
+        rp = replace(rp, compensate=rp.compensate + float(d @ miss / (d @ d)))
+    return best
+
+
+def aim_release(plan: Plan, *, controller: ControllerConfig | None = None, sensors: SensorConfig | None = None,
+                release: ReleaseConfig | None = None, plant: PlantConfig | None = None) -> ReleasePlan:
+    """The release of ``plan`` as :func:`throw` uses it: :func:`release_plan`, and with
+    ``ReleaseConfig(aim="model")`` (the default once the design's compliance is enabled) its
+    delay calibrated on the design's nominal compliant model, so that the trigger aims at the
+    link state the motor encoders do not see (``docs/throw.md``)."""
+    su = _setup(plan, controller, sensors, release, plant, None, None, None, None)
+    rp = release_plan(plan, su.release, ball=su.ball, env=su.env)
+    return _aim(su, plan, rp) if _aims_at_model(su.arm, su.release) else rp
 
 
 def _separate(arm: Arm, rp: ReleasePlan, q: FloatArray, dq: FloatArray, ddq: FloatArray, ball_radius: float
@@ -463,6 +585,8 @@ def throw(plan: Plan, *, controller: ControllerConfig | None = None, sensors: Se
     factors = plant_factors(su.plant, 1, None)  # the plant's true parameters (fixed, not drawn: rng None)
     drive = plant_drive(su.plant_arm, su.plant, factors)
     rp = release_plan(plan, su.release, ball=su.ball, env=su.env)
+    if _aims_at_model(arm, su.release):
+        rp = _aim(su, plan, rp)
     delay = np.maximum(rp.mechanism.draw_dead_time(gen, 1) + rp.separation_extra + su.release.latency_bias, 0.0)
     trig = release_trigger(plan, su.release, rp, ref, ctrl, delay)
     q0, dq0 = ref.q[0][None], ref.dq[0][None]
@@ -488,8 +612,8 @@ def throw(plan: Plan, *, controller: ControllerConfig | None = None, sensors: Se
     rel_ = SimulatedRelease(t=t_sep, t_command=t_cmd, q=q_rel, dq=dq_rel, position=p, velocity=v_ball, spin=w)
     contacts = check_contacts(su.plant_arm, s.t, rec["q"][:, 0])
     result = ThrowResult(
-        plan=plan, arm=arm, batter=su.batter, t=s.t, q=rec["q"][:, 0], dq=rec["dq"][:, 0], q_desired=ref.q,
-        dq_desired=ref.dq, q_measured=rec["q_meas"][:, 0], dq_estimated=rec["dq_est"][:, 0],
+        plan=plan, arm=arm, batter=su.batter, t=s.t, q=rec["q"][:, 0], dq=rec["dq"][:, 0], q_desired=su.link_ref.q,
+        dq_desired=su.link_ref.dq, q_measured=rec["q_meas"][:, 0], dq_estimated=rec["dq_est"][:, 0],
         tau_command=rec["u"][:, 0], tau_motor=rec["tau_ref"][:, 0], tau_applied=rec["tau_joint"][:, 0],
         release=rel_, flight=flight, violations=_violations(arm, s, 0, ctrl.period) + contacts.messages(),
         configs={"controller": su.controller, "sensors": su.sensors, "release": su.release, "plant": su.plant},
@@ -558,6 +682,8 @@ def throw_batch(plan: Plan, n: int, *, controller: ControllerConfig | None = Non
     sens = sensor_model(arm, su.sensors, ctrl.period)
     factors = plant_factors(su.plant, n, gen if perturb else None)
     rp = release_plan(plan, su.release, ball=su.ball, env=su.env)
+    if _aims_at_model(arm, su.release):
+        rp = _aim(su, plan, rp)
     latency = np.maximum(rp.mechanism.draw_dead_time(gen, n) + rp.separation_extra + su.release.latency_bias, 0.0)
     parts = []
     step = chunk if batch is None or su.sensors.noise_counts > 0 else max(1, min(chunk, int(batch)))
