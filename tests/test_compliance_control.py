@@ -1,0 +1,122 @@
+"""The controller and trigger for the compliant drive train: the wind-up feed-forward, the trigger aimed on
+the nominal compliant model, and what they buy at 100 mph, zone 5 (docs/throw.md, "compliant drive train")."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from pitchbot.arm import dynamics as dyn
+from pitchbot.arm.design import Arm
+from pitchbot.arm.params import ArmParams
+from pitchbot.throwing import throw as th
+
+RIGID = Arm.default()  # the shipped design: compliance table present, not enabled
+COMPLIANT = dataclasses.replace(RIGID, compliance=dataclasses.replace(RIGID.compliance, enabled=True))
+
+
+@pytest.fixture(scope="module")
+def plans():
+    from pitchbot.field.batter import Batter
+    from pitchbot.planning.planner import plan
+
+    return {name: plan(arm, batter=Batter.default(), target=5, speed_mph=100.0)
+            for name, arm in (("rigid", RIGID), ("compliant", COMPLIANT))}
+
+
+def _links_alone(p: ArmParams) -> ArmParams:
+    # the links without the rotors and friction, built here from the parameters (not th.link_model)
+    z = np.zeros(3)
+    return ArmParams.make(a2=p.a2, a3=p.a3, mass=p.mass, com=p.com, inertia=p.inertia, rotor_inertia=z,
+                          gear_ratio=p.gear_ratio, viscous=z, coulomb=z, gravity=p.gravity)
+
+
+# ----------------------------------------------------------------------------- the wind-up feed-forward
+def test_the_windup_reference_is_the_elastic_joints_motor_angle(plans):
+    p = plans["compliant"]
+    T = 1.0 / th.ControllerConfig().rate_hz
+    k = np.asarray(COMPLIANT.compliance.stiffness)
+    plain = th.reference_trajectory(COMPLIANT, p, T, 0.05)
+    wound = th.reference_trajectory(COMPLIANT, p, T, 0.05, windup=k)
+    # Spong (1987): B_l q̈ + n = k(θ − q), so the motor angle that puts the link on the plan is θ = q + τ_l/k,
+    # τ_l the links' own inverse dynamics (the ball on while the plan holds it)
+    t = np.arange(len(plain.q)) * T
+    inside = t <= float(p.trajectory.duration)
+    q, dq, ddq = p.trajectory(t[inside])
+    tau = np.where(plain.held[inside, None],
+                   dyn.inverse_dynamics(_links_alone(COMPLIANT.params(with_ball=True)), q, dq, ddq),
+                   dyn.inverse_dynamics(_links_alone(COMPLIANT.params(with_ball=False)), q, dq, ddq))
+    np.testing.assert_allclose(wound.q[inside] - plain.q[inside], tau / k, rtol=1e-10, atol=1e-14)
+    # its rate against finite differences of the same samples (0.5 ms steps), where τ_l is smooth: away from
+    # the quintics' knots (the jerk, hence τ̇_l, jumps there) and the release (the ball leaves)
+    rate = np.gradient(tau / k, T, axis=0)
+    kinks = np.concatenate([p.trajectory.breaks, [float(p.release.t)]])
+    smooth = np.min(np.abs(t[inside, None] - kinks[None, :]), axis=1) > 1.5 * T
+    err = np.abs((wound.dq[inside] - plain.dq[inside]) - rate)[smooth]
+    assert err.max() < 1e-2 * np.abs(rate).max()
+    # the wind-up is not negligible: the elbow's gearbox winds up by hundreds of µrad at release (τ_l/k)
+    assert np.abs(wound.q - plain.q)[:, 2].max() > 2e-4
+    # the feed-forward terms are untouched (they are the plan's inverse dynamics)
+    np.testing.assert_array_equal(wound.tau_ff, plain.tau_ff)
+    np.testing.assert_array_equal(wound.ddq, plain.ddq)
+
+
+def test_an_infinitely_stiff_windup_is_the_plain_reference(plans):
+    # the stiff limit k → ∞ of θ = q + τ_l/k is the rigid reference (identity)
+    p = plans["compliant"]
+    k = np.asarray(COMPLIANT.compliance.stiffness) * 1e9
+    plain = th.reference_trajectory(COMPLIANT, p, 5e-4, 0.05)
+    stiff = th.reference_trajectory(COMPLIANT, p, 5e-4, 0.05, windup=k)
+    np.testing.assert_allclose(stiff.q, plain.q, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(stiff.dq, plain.dq, rtol=0, atol=1e-8)
+    with pytest.raises(th.ThrowError, match="windup stiffness"):
+        th.reference_trajectory(COMPLIANT, p, 5e-4, 0.05, windup=np.array([1.0, 0.0, 1.0]))
+
+
+def test_the_rigid_design_keeps_its_controller_and_trigger(plans):
+    p = plans["rigid"]
+    # "design" resolves to off when the design's compliance is not enabled (configs.py)
+    assert th.windup_stiffness(RIGID, th.ControllerConfig()) is None
+    assert th.windup_stiffness(COMPLIANT, th.ControllerConfig()) is not None
+    assert th.aim_release(p).compensate == th.release_plan(p, th.ReleaseConfig()).compensate
+    a = th.throw(p).summary()
+    b = th.throw(p, controller=th.ControllerConfig(windup=False), release=th.ReleaseConfig(aim="plan")).summary()
+    assert a["plate_z_error_in"] == b["plate_z_error_in"] and a["plate_x_error_in"] == b["plate_x_error_in"]
+    with pytest.raises(th.ThrowError, match="aim"):
+        th.ReleaseConfig(aim="elsewhere")  # type: ignore[arg-type]
+    with pytest.raises(th.ThrowError, match="windup"):
+        th.ControllerConfig(windup="yes")  # type: ignore[arg-type]
+
+
+# ----------------------------------------------------------------------------- what it buys
+def test_with_compliance_the_default_throw_meets_the_rigid_accuracy(plans):
+    rigid = th.throw(plans["rigid"]).summary()
+    p = plans["compliant"]
+    default = th.throw(p).summary()
+    unaimed = th.throw(p, release=th.ReleaseConfig(aim="plan")).summary()
+    # the rigid throw of the same plan and default imperfections is the reference; measured (docs/throw.md):
+    # rigid −0.39 in, compliant with the wind-up and the aimed trigger −0.00 in, without the aim −3.30 in
+    assert math.hypot(default["plate_x_error_in"] - rigid["plate_x_error_in"],
+                      default["plate_z_error_in"] - rigid["plate_z_error_in"]) < 0.5
+    assert abs(default["plate_error_in"]) < 0.2
+    # the aim is what removes the bias the motor encoders cannot see
+    assert unaimed["plate_error_in"] > 2.0
+    # the aimed fire time moved by the elastic state's share, tens of µs, not the mechanism's 0.5 ms
+    shift = th.aim_release(p).compensate - th.release_plan(p, th.ReleaseConfig()).compensate
+    assert 1e-6 < abs(shift) < 2e-4
+
+
+def test_the_compliant_monte_carlo_at_100_mph_zone_5(plans):
+    # README: the default design with its electromagnet and the compliance on, closed-loop Monte Carlo
+    # (`pitchbot montecarlo --speed 100 --target 5 --engine closed_loop --n 2000 --design compliant.toml`)
+    from pitchbot.analysis.montecarlo import run_monte_carlo
+    from pitchbot.analysis.uncertainty import Uncertainty
+
+    s = run_monte_carlo(plans["compliant"], Uncertainty.default(), 2000, seed=0, engine="closed_loop").summary()
+    sigma = math.hypot(s["sigma_x_in"], s["sigma_z_in"])
+    # measured 0.65 in, against 0.61 in rigid (docs/throw.md); the bias is the aim's residual
+    assert abs(sigma - 0.65) < 0.02
+    assert abs(s["plate_z_bias_in"]) < 0.2
