@@ -14,7 +14,7 @@ from typing import Any, Literal
 from pitchbot.arm.design import Arm
 from pitchbot.arm.release import CATALOGUE, ReleaseMechanism
 
-__all__ = ["DEFAULT_TRIGGER", "TRIGGERS", "ControllerConfig", "PlantConfig", "ReleaseConfig", "SensorConfig", "ThrowError"]
+__all__ = ["CROSSOVER_CAP", "DEFAULT_TRIGGER", "TRIGGERS", "ControllerConfig", "PlantConfig", "ReleaseConfig", "SensorConfig", "ThrowError"]
 
 
 class ThrowError(ValueError):
@@ -28,6 +28,13 @@ def _positive(name: str, value: Any, *, allow_none: bool = False, allow_zero: bo
     if not ok or value < 0 or (value == 0 and not allow_zero):
         need = "≥ 0" if allow_zero else "> 0"
         raise ThrowError(f"{name} must be a finite number {need}{' or None' if allow_none else ''}, got {value!r}")
+
+
+#: The default crossover cap of a compliant design's joints (``ControllerConfig.crossover_cap``): the
+#: feedback's crossover on the motor alone at most the gearbox mode. It lowers only joint 3 (to 10 Hz:
+#: its link is 11× its motor, its crossover at 20 Hz twice its mode); at 20 Hz it held the elbow in a
+#: limit cycle through its backlash at 80 and 90 mph (docs/throw.md).
+CROSSOVER_CAP = 1.0
 
 
 @dataclass(frozen=True)
@@ -63,6 +70,12 @@ class ControllerConfig:
         angle of the reduced model; De Luca's flat output of the elastic joint). Without it the
         controller holds the motors, not the links, on the plan and the links lag by τ_l/k.
         "design" (default): on when the design's compliance is enabled, else off.
+    crossover_cap : float, None or "design"
+        On a compliant design, lower a joint's bandwidth until its feedback's crossover on the
+        motor alone, 2ζ f_n (1 + J_l/J_m), is at most this fraction of its gearbox mode
+        (:func:`pitchbot.throwing.throw.joint_bandwidths`); None = every joint at
+        ``bandwidth_hz``; "design" (default): :data:`CROSSOVER_CAP` when the design's compliance
+        is enabled, else none.
     """
 
     law: Literal["computed_torque", "pd_gravity"] = "computed_torque"
@@ -72,6 +85,7 @@ class ControllerConfig:
     delay_samples: int = 1
     notch_q: float | Literal["design"] | None = "design"
     windup: bool | Literal["design"] = "design"
+    crossover_cap: float | Literal["design"] | None = "design"
 
     def __post_init__(self) -> None:
         if self.law not in ("computed_torque", "pd_gravity"):
@@ -81,6 +95,8 @@ class ControllerConfig:
         _positive("controller rate_hz", self.rate_hz)
         if self.notch_q != "design":
             _positive("controller notch_q", self.notch_q, allow_none=True)
+        if self.crossover_cap != "design":
+            _positive("controller crossover_cap", self.crossover_cap, allow_none=True)
         if self.windup not in (True, False, "design"):
             raise ThrowError(f"controller windup must be True, False or 'design', got {self.windup!r}")
         if self.delay_samples not in (0, 1):

@@ -42,7 +42,14 @@ from pitchbot.arm import release as rel
 from pitchbot.arm.design import Arm
 from pitchbot.arm.params import ArmParams
 from pitchbot.throwing import sim as core
-from pitchbot.throwing.configs import ControllerConfig, PlantConfig, ReleaseConfig, SensorConfig, ThrowError
+from pitchbot.throwing.configs import (
+    CROSSOVER_CAP,
+    ControllerConfig,
+    PlantConfig,
+    ReleaseConfig,
+    SensorConfig,
+    ThrowError,
+)
 from pitchbot.throwing.contact import check_contacts
 from pitchbot.throwing.faults import Fault, FaultResult
 from pitchbot.throwing.results import BatchThrowResult, Separation, SimulatedRelease, ThrowResult
@@ -67,6 +74,7 @@ __all__ = [
     "ThrowError",
     "ThrowResult",
     "aim_release",
+    "joint_bandwidths",
     "link_model",
     "physical_arm",
     "release_plan",
@@ -214,8 +222,34 @@ def link_model(p: ArmParams) -> ArmParams:
                           gear_ratio=p.gear_ratio, viscous=z, coulomb=z, gravity=p.gravity)
 
 
+def joint_bandwidths(arm: Arm, cfg: ControllerConfig) -> FloatArray:
+    """Each joint's closed-loop natural frequency f_n [Hz] (3,): ``cfg.bandwidth_hz``, capped on a
+    compliant design by ``cfg.crossover_cap`` (:class:`ControllerConfig`).
+
+    Above its gearbox mode a joint's motor moves alone, so the feedback, scaled by the whole joint
+    inertia J_m + J_l, crosses over on the motor near f_c = 2ζ f_n (1 + J_l/J_m) (docs/throw.md); the
+    cap keeps f_c ≤ cap × the two-inertia mode f_0 = √(k(1/J_m + 1/J_l))/2π, J_m, J_l at the design's
+    release pose (:func:`gearbox_inertias`): f_n ≤ cap·f_0/(2ζ(1 + J_l/J_m)).
+    """
+    from pitchbot.arm.compliance import natural_frequency
+
+    f_n = np.full(3, float(cfg.bandwidth_hz))
+    cap = cfg.crossover_cap
+    if cap == "design":
+        cap = CROSSOVER_CAP if _design_compliant(arm) else None
+    if cap is None:
+        return f_n
+    if arm.compliance is None or arm.compliance.missing:
+        raise ThrowError("ControllerConfig(crossover_cap=...) caps the gains below the gearbox modes: the design "
+                         "needs every joint's [compliance] figures")
+    k, j_m, j_l = gearbox_inertias(arm)
+    f_0 = natural_frequency(k, j_m, j_l) / (2.0 * math.pi)
+    return np.asarray(np.minimum(f_n, float(cap) * f_0 / (2.0 * cfg.damping * (1.0 + j_l / j_m))), dtype=float)
+
+
 def control_law(arm: Arm, cfg: ControllerConfig) -> core.ControlLaw:
-    kp, kd = cfg.gains
+    w_n = 2.0 * math.pi * joint_bandwidths(arm, cfg)
+    kp, kd = w_n * w_n, 2.0 * cfg.damping * w_n  # ControllerConfig.gains, per joint
     notch = None
     quality = cfg.notch_q
     if quality == "design":
@@ -227,7 +261,7 @@ def control_law(arm: Arm, cfg: ControllerConfig) -> core.ControlLaw:
                              "joint's [compliance] figures")
         k, j_m, _ = gearbox_inertias(arm)
         notch = np.stack([k, j_m, np.full(3, float(quality))], axis=1)
-    return core.ControlLaw(law=cfg.law, kp=np.full(3, kp), kd=np.full(3, kd),
+    return core.ControlLaw(law=cfg.law, kp=kp, kd=kd,
                            nominal_held=arm.params(with_ball=True), nominal_free=arm.params(with_ball=False),
                            gear_ratio=arm.gear_ratio, efficiency=arm.efficiency, period=1.0 / cfg.rate_hz,
                            delay=cfg.delay_samples, notch=notch)
