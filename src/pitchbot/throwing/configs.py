@@ -66,9 +66,9 @@ class ControllerConfig:
         Feed forward the gearboxes' wind-up: the feedback compares the motor encoders with the
         motor-side reference θ_d = q_d + τ_l(q_d, q̇_d, q̈_d)/k (and θ̇_d its derivative), τ_l the
         links' inverse dynamics along the plan and k the design's gearbox stiffness: the motor
-        angle that puts an elastic joint's link on the plan (Spong 1987, eq. for the motor
-        angle of the reduced model; De Luca's flat output of the elastic joint). Without it the
-        controller holds the motors, not the links, on the plan and the links lag by τ_l/k.
+        angle that puts an elastic joint's link on the plan (Spong 1987's reduced model solved
+        for the motor angle; the link angle is its flat output: De Luca and Book, "Robots with
+        flexible elements", Springer Handbook of Robotics). Without it the controller holds the motors, not the links, on the plan and the links lag by τ_l/k.
         "design" (default): on when the design's compliance is enabled, else off.
     crossover_cap : float, None or "design"
         On a compliant design, lower a joint's bandwidth until its feedback's crossover on the

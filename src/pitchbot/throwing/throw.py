@@ -168,7 +168,8 @@ def reference_trajectory(arm: Arm, plan: Plan, period: float, settle: float, lea
     dynamics (no rotors, no friction: those act on the motors), with the ball while the plan
     holds it. For the elastic joint J_m θ̈ + k(θ − q) = τ, B_l q̈ + n = k(θ − q) (Spong 1987) this
     is the motor motion that puts the link exactly on the plan (the link angle is the flat
-    output, De Luca 1998); τ̇_l by central differences of the exact plan (±10 µs).
+    output: De Luca and Book, "Robots with flexible elements", Springer Handbook of Robotics);
+    τ̇_l by central differences of the exact plan (±10 µs).
     """
     traj = plan.trajectory
     duration = float(traj.duration)
