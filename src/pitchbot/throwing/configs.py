@@ -14,7 +14,7 @@ from typing import Any, Literal
 from pitchbot.arm.design import Arm
 from pitchbot.arm.release import CATALOGUE, ReleaseMechanism
 
-__all__ = ["DEFAULT_TRIGGER", "TRIGGERS", "ControllerConfig", "PlantConfig", "ReleaseConfig", "SensorConfig", "ThrowError"]
+__all__ = ["CROSSOVER_CAP", "DEFAULT_TRIGGER", "TRIGGERS", "ControllerConfig", "PlantConfig", "ReleaseConfig", "SensorConfig", "ThrowError"]
 
 
 class ThrowError(ValueError):
@@ -28,6 +28,13 @@ def _positive(name: str, value: Any, *, allow_none: bool = False, allow_zero: bo
     if not ok or value < 0 or (value == 0 and not allow_zero):
         need = "≥ 0" if allow_zero else "> 0"
         raise ThrowError(f"{name} must be a finite number {need}{' or None' if allow_none else ''}, got {value!r}")
+
+
+#: The default crossover cap of a compliant design's joints (``ControllerConfig.crossover_cap``): the
+#: feedback's crossover on the motor alone at most the gearbox mode. It lowers only joint 3 (to 10 Hz:
+#: its link is 11× its motor, its crossover at 20 Hz twice its mode); at 20 Hz it held the elbow in a
+#: limit cycle through its backlash at 80 and 90 mph (docs/throw.md).
+CROSSOVER_CAP = 1.0
 
 
 @dataclass(frozen=True)
@@ -55,6 +62,20 @@ class ControllerConfig:
         two-inertia frequency of the design's ``[compliance]`` figures at the measured pose,
         :class:`pitchbot.throwing.sim.ControlLaw`); None = no notch; "design" (default): the
         design's ``[compliance] notch_q`` when its compliance is enabled, else none.
+    windup : bool or "design"
+        Feed forward the gearboxes' wind-up: the feedback compares the motor encoders with the
+        motor-side reference θ_d = q_d + τ_l(q_d, q̇_d, q̈_d)/k (and θ̇_d its derivative), τ_l the
+        links' inverse dynamics along the plan and k the design's gearbox stiffness: the motor
+        angle that puts an elastic joint's link on the plan (Spong 1987's reduced model solved
+        for the motor angle; the link angle is its flat output: De Luca and Book, "Robots with
+        flexible elements", Springer Handbook of Robotics). Without it the controller holds the motors, not the links, on the plan and the links lag by τ_l/k.
+        "design" (default): on when the design's compliance is enabled, else off.
+    crossover_cap : float, None or "design"
+        On a compliant design, lower a joint's bandwidth until its feedback's crossover on the
+        motor alone, 2ζ f_n (1 + J_l/J_m), is at most this fraction of its gearbox mode
+        (:func:`pitchbot.throwing.throw.joint_bandwidths`); None = every joint at
+        ``bandwidth_hz``; "design" (default): :data:`CROSSOVER_CAP` when the design's compliance
+        is enabled, else none.
     """
 
     law: Literal["computed_torque", "pd_gravity"] = "computed_torque"
@@ -63,6 +84,8 @@ class ControllerConfig:
     rate_hz: float = 2000.0
     delay_samples: int = 1
     notch_q: float | Literal["design"] | None = "design"
+    windup: bool | Literal["design"] = "design"
+    crossover_cap: float | Literal["design"] | None = "design"
 
     def __post_init__(self) -> None:
         if self.law not in ("computed_torque", "pd_gravity"):
@@ -72,6 +95,10 @@ class ControllerConfig:
         _positive("controller rate_hz", self.rate_hz)
         if self.notch_q != "design":
             _positive("controller notch_q", self.notch_q, allow_none=True)
+        if self.crossover_cap != "design":
+            _positive("controller crossover_cap", self.crossover_cap, allow_none=True)
+        if self.windup not in (True, False, "design"):
+            raise ThrowError(f"controller windup must be True, False or 'design', got {self.windup!r}")
         if self.delay_samples not in (0, 1):
             raise ThrowError(f"controller delay_samples must be 0 or 1, got {self.delay_samples!r}")
         if self.bandwidth_hz > self.rate_hz / 10:
@@ -161,6 +188,14 @@ class ReleaseConfig:
         The position trigger's joint (1–3); default the fastest at the planned release.
     latency_bias : float
         Mean delay above what the trigger compensates (a calibration residual) [s].
+    aim : {"plan", "model", "design"}
+        What the compensated delay aims at. "plan": the planned release state (the delay is the
+        mechanism's, :func:`pitchbot.arm.release.effective_delay`). "model": also the elastic
+        state the motor encoders cannot see: the trigger is calibrated on a throw of the
+        design's NOMINAL compliant model (nominal masses and friction, the design's gearbox
+        figures, the same controller, no jitter), its plate miss turned into a release-time
+        shift along ∂plate/∂t (:func:`pitchbot.throwing.throw.aim_release`). "design"
+        (default): "model" when the design's compliance is enabled, else "plan".
     """
 
     trigger: Literal["time", "position", "predict"] = DEFAULT_TRIGGER  # type: ignore[assignment]
@@ -170,8 +205,11 @@ class ReleaseConfig:
     latency_nominal: float | None = None
     trigger_joint: int | None = None
     latency_bias: float = 0.0
+    aim: Literal["plan", "model", "design"] = "design"
 
     def __post_init__(self) -> None:
+        if self.aim not in ("plan", "model", "design"):
+            raise ThrowError(f"release aim must be 'plan', 'model' or 'design', got {self.aim!r}")
         if self.trigger not in TRIGGERS:
             raise ThrowError(f"release trigger must be one of {', '.join(TRIGGERS)}, got {self.trigger!r}")
         _positive("release latency", self.latency, allow_none=True, allow_zero=True)
