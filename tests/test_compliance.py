@@ -372,7 +372,8 @@ def _fe_cantilever(ei: float, length: float, beam_mass: float, tip_mass: float, 
 
 def test_the_design_gives_links_2_and_3_tubes_and_their_hinges_are_3ei_over_l():
     c = ARM.compliance
-    assert c.link_modes and c.tubes[0] is None and c.hinge[0] == math.inf  # the turret does not bend
+    # the shipped design gives the tubes but keeps their modes off (today's controller does not hold them)
+    assert not c.link_modes and c.tubes[0] is None and c.hinge[0] == math.inf  # the turret does not bend
     # by hand: the file's 80 × 2 mm and 50 × 1.5 mm tubes, E = 127 GPa (Goodwinds' carbon-tube sheet),
     # I = π/64·(D⁴ − d⁴), k_h = 3EI/L over the DH lengths a2 = 0.65 m, a3 = 0.75 m
     i2 = math.pi / 64 * (0.08 ** 4 - 0.076 ** 4)
@@ -381,7 +382,7 @@ def test_the_design_gives_links_2_and_3_tubes_and_their_hinges_are_3ei_over_l():
     assert c.hinge[2] == pytest.approx(3 * 127e9 * i3 / 0.75, rel=1e-12)
     assert "ESTIMATE" in c.tubes[1].source and "Goodwinds" in c.tubes[2].source
     # springs in series through a massless node: 1/k = 1/k_g + 1/k_h
-    k = c.joint_stiffness()
+    k = c.joint_stiffness(True)
     np.testing.assert_allclose(1 / k[1:], 1 / np.array(c.stiffness[1:]) + 1 / np.array(c.hinge[1:]), rtol=1e-12)
     assert k[0] == c.stiffness[0]
     np.testing.assert_array_equal(c.joint_stiffness(False), c.stiffness)
@@ -427,8 +428,8 @@ def test_tube_tables_are_checked_with_clear_errors():
         Arm.from_toml_string(text.replace('source = "modulus: Goodwinds', 'sauce = "modulus: Goodwinds', 1))
     bare = text.split("[compliance.link.2]")[0]
     with pytest.raises(ConfigError, match=r"link_modes.*no \[compliance.link.2\]"):
-        Arm.from_toml_string(bare)
-    off = Arm.from_toml_string(bare.replace("link_modes = true", "link_modes = false"))
+        Arm.from_toml_string(bare.replace("link_modes = false", "link_modes = true"))
+    off = Arm.from_toml_string(bare)
     assert not off.compliance.link_modes and off.compliance.tubes == (None, None, None)
     with pytest.raises(th.ThrowError, match=r"link_modes=True\) needs the links' tubes"):
         th.compliant_drive(off, th.PlantConfig(link_modes=True), th.plant_drive(off, th.PlantConfig(compliance=False),
@@ -453,7 +454,7 @@ def test_infinitely_stiff_link_hinges_reproduce_the_compliant_joint_plant():
     c = ARM.compliance
     stiff = dataclasses.replace(ARM, compliance=dataclasses.replace(c, hinge=tuple(1e6 * k for k in c.hinge)))
     assert stiff.compliance.hinge[1] > 1e4 * stiff.compliance.stiffness[1]
-    cfg = th.PlantConfig.perfect(backlash=False)
+    cfg = th.PlantConfig.perfect(backlash=False, link_modes=True)  # on: the shipped design keeps them off
     gear = _release_of(ARM, dataclasses.replace(cfg, link_modes=False), 2)
     with_links = _release_of(ARM, cfg, 2)
     nearly = _release_of(stiff, cfg, 2)

@@ -157,3 +157,17 @@ def test_the_compliant_monte_carlo_at_100_mph_zone_5(plans):
     assert abs(sigma_rigid - 0.61) < 0.02
     assert sigma - sigma_rigid < 0.15
     assert abs(bias) < 0.4 and abs(bias_rigid) < 0.2
+
+
+def test_with_the_links_bending_modes_the_controller_does_not_hold_the_throw(plans):
+    # README and docs/throw.md: the shipped design keeps link_modes = false because with the tubes' bending
+    # modes on (22-41 Hz with the motors held, 1.1-2x the control bandwidth, invisible to the motor encoders)
+    # the compliant controller loses the throw. Measured (this call, seeded): +42.6 in mean height miss,
+    # sigma_z 38.2 in, strike rate 0.155; the gearboxes alone in the same batch: -0.11 in, 0.43 in, 1.000.
+    # The figures record a finding the next controller must overturn: when one holds the modes, this fails.
+    p = plans["compliant"]
+    on = th.throw_batch(p, 1000, rng=1, plant=th.PlantConfig(compliance=True, link_modes=True)).summary()
+    off = th.throw_batch(p, 1000, rng=1, plant=th.PlantConfig(compliance=True, link_modes=False)).summary()
+    assert abs(on["plate_z_error_in_mean"] - 42.6) < 3.0 and abs(on["plate_z_error_in_std"] - 38.2) < 3.0
+    assert abs(on["strike_rate"] - 0.155) < 0.04
+    assert abs(off["plate_z_error_in_mean"]) < 0.3 and off["plate_z_error_in_std"] < 0.6 and off["strike_rate"] == 1.0
