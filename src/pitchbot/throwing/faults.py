@@ -414,10 +414,11 @@ def _vlim(tm, w, volt, j, vscale):  # type: ignore[no-untyped-def]  # pragma: no
 
 @_jit
 def _accel(pn, visc, coul, q, w, fs, tm, brk, kr, eta, smax, volt, vscale, lo, hi, ks, cs,  # type: ignore[no-untyped-def]
-           use_stops, gp, kg, cg, use_ground, a2, a3, out_tau, out_a):  # pragma: no cover - compiled
+           use_stops, gp, kg, cg, use_ground, a2, a3, lock, out_tau, out_a):  # pragma: no cover - compiled
     """q̈ at (q, w) into out_a; torques into out_tau rows 0 drive, 1 brake, 2 stop, 3 ground, 4 motor
     (motor side) and 5 the torque the brake and friction must hold at rest (all but them, minus h).
-    ``fs``: the direction of the brake and Coulomb friction torques, −fs (held over the step)."""
+    ``fs``: the direction of the brake and Coulomb friction torques, −fs (held over the step).
+    ``lock`` (3,) bool: joints held at rest by their brake and friction (stiction), q̈ = 0 there."""
     for j in range(3):
         wm = w[j] * kr[j]
         tmj = _vlim(tm[j], wm, volt, j, vscale)
@@ -468,8 +469,29 @@ def _accel(pn, visc, coul, q, w, fs, tm, brk, kr, eta, smax, volt, vscale, lo, h
     out_tau[5, 0] = out_tau[0, 0] + out_tau[2, 0] + out_tau[3, 0] - h1
     out_tau[5, 1] = out_tau[0, 1] + out_tau[2, 1] + out_tau[3, 1] - h2
     out_tau[5, 2] = out_tau[0, 2] + out_tau[2, 2] + out_tau[3, 2] - h3
+    # a joint held by stiction is a constraint (q̈_j = 0): the moving joints' accelerations come from
+    # the reduced system, B's rows and columns of the held joints removed. Solving the full system and
+    # then zeroing the held joint lets the others feel a fictitious q̈_j through B's coupling, which
+    # does work on them every step (−2.7 J of a 277 J brake stop with the spin device on link 3)
+    b12o, b13o, b23o = b12, b13, b23
+    if lock[0]:
+        b11, b12, b13, r1 = 1.0, 0.0, 0.0, 0.0
+    if lock[1]:
+        b22, b12, b23, r2 = 1.0, 0.0, 0.0, 0.0
+    if lock[2]:
+        b33, b13, b23, r3 = 1.0, 0.0, 0.0, 0.0
     x1, x2, x3 = _ldl(b11, b12, b13, b22, b23, b33, r1, r2, r3)
     out_a[0], out_a[1], out_a[2] = x1, x2, x3
+    # what a held joint's brake and friction must then hold: row 5 less the coupling B_jk·q̈_k of the
+    # moving joints (q̈_j = 0); the caller releases a joint whose brake cannot hold it
+    if lock[0] or lock[1] or lock[2]:
+        bb12, bb13, bb23 = b12o, b13o, b23o
+        if lock[0]:
+            out_tau[5, 0] -= bb12 * x2 + bb13 * x3
+        if lock[1]:
+            out_tau[5, 1] -= bb12 * x1 + bb23 * x3
+        if lock[2]:
+            out_tau[5, 2] -= bb13 * x1 + bb23 * x2
 
 
 @_jit
@@ -496,6 +518,7 @@ def _loop(ph, pf, visc, coul, kr, eta, tpk, smax, volt, t0, dt, n, t_sep, mode, 
     sep_done = t_sep < t0
     tau = np.empty((6, 3))
     stuck = np.zeros(3, dtype=np.bool_)
+    free = np.zeros(3, dtype=np.bool_)
     fs = np.zeros(3)
     tm = np.zeros(3)
     brk = np.zeros(3)
@@ -550,14 +573,29 @@ def _loop(ph, pf, visc, coul, kr, eta, tpk, smax, volt, t0, dt, n, t_sep, mode, 
         # between RK4 stages averages to nothing and leaves a braked joint creeping)
         for j in range(3):
             fs[j] = _sign(w[j])
+        for j in range(3):
+            free[j] = False
         _accel(pn, visc, coul, q, w, fs, tm, brk, kr, eta, smax, volt, vscale, lo, hi, ks, cs, use_stops,
-               gp, kg, cg, use_ground, a2, a3, tau, a1)
+               gp, kg, cg, use_ground, a2, a3, free, tau, a1)
         for j in range(3):
             # stiction (Karnopp 1985): an undriven joint at rest stays there while its brake and Coulomb
-            # friction can hold what the other torques ask (the diagonal of B: the coupling is left out)
+            # friction can hold what the other torques ask: first without the moving joints' reaction
+            # through B's coupling, then (below) with it, the held joints constrained to q̈ = 0
             hold = coul[j] + (brk[j] * kr[j] / eta[j] if brk[j] > 0.0 else 0.0)
             # "at rest": slower than one step of the holding torque could change (bdiag: B's diagonal)
             stuck[j] = tm[j] == 0.0 and abs(w[j]) <= hold * dt / bdiag[j] and abs(tau[5, j]) <= hold
+        if stuck[0] or stuck[1] or stuck[2]:  # the moving joints' q̈ with the held ones constrained
+            _accel(pn, visc, coul, q, w, fs, tm, brk, kr, eta, smax, volt, vscale, lo, hi, ks, cs, use_stops,
+                   gp, kg, cg, use_ground, a2, a3, stuck, tau, a1)
+            slip = False
+            for j in range(3):  # the moving joints' reaction through B is more than the brake holds
+                hold = coul[j] + (brk[j] * kr[j] / eta[j] if brk[j] > 0.0 else 0.0)
+                if stuck[j] and abs(tau[5, j]) > hold:
+                    stuck[j] = False
+                    slip = True
+            if slip:
+                _accel(pn, visc, coul, q, w, fs, tm, brk, kr, eta, smax, volt, vscale, lo, hi, ks, cs, use_stops,
+                       gp, kg, cg, use_ground, a2, a3, stuck, tau, a1)
         for j in range(3):
             out_q[i, j] = q[j]
             out_dq[i, j] = w[j]
@@ -585,11 +623,11 @@ def _loop(ph, pf, visc, coul, kr, eta, tpk, smax, volt, t0, dt, n, t_sep, mode, 
         q1 = q.copy()
         w1 = w.copy()
         _accel(pn, visc, coul, q1 + hs * w1, w1 + hs * a1, fs, tm, brk, kr, eta, smax, volt, vscale, lo, hi, ks, cs,
-               use_stops, gp, kg, cg, use_ground, a2, a3, tau, a2v)
+               use_stops, gp, kg, cg, use_ground, a2, a3, stuck, tau, a2v)
         _accel(pn, visc, coul, q1 + hs * (w1 + hs * a1), w1 + hs * a2v, fs, tm, brk, kr, eta, smax, volt, vscale, lo,
-               hi, ks, cs, use_stops, gp, kg, cg, use_ground, a2, a3, tau, a3v)
+               hi, ks, cs, use_stops, gp, kg, cg, use_ground, a2, a3, stuck, tau, a3v)
         _accel(pn, visc, coul, q1 + dt * (w1 + hs * a2v), w1 + dt * a3v, fs, tm, brk, kr, eta, smax, volt, vscale, lo,
-               hi, ks, cs, use_stops, gp, kg, cg, use_ground, a2, a3, tau, a4v)
+               hi, ks, cs, use_stops, gp, kg, cg, use_ground, a2, a3, stuck, tau, a4v)
         q = q1 + dt / 6.0 * (w1 + 2.0 * (w1 + hs * a1) + 2.0 * (w1 + hs * a2v) + (w1 + dt * a3v))
         w = w1 + dt / 6.0 * (a1 + 2.0 * a2v + 2.0 * a3v + a4v)
         for j in range(3):
