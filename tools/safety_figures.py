@@ -7,7 +7,7 @@ speed_mph=…)``, what the command plans with its defaults), runs the same fault
 (:func:`pitchbot.analysis.safety.sweep_faults`, 20 ms) and prints each figure under the docs
 section that quotes it, so a re-sized design can be re-measured with one command::
 
-    PYTHONPATH=src python tools/safety_figures.py                 # everything (~5-10 min on 2 loaded cores)
+    PYTHONPATH=src python tools/safety_figures.py                 # everything (about 3 min on 2 loaded cores)
     PYTHONPATH=src python tools/safety_figures.py --only stops,90  # the stopping table and the 90 mph pins
     PYTHONPATH=src python tools/safety_figures.py --design my_arm.toml
 
@@ -98,13 +98,16 @@ def pitch_100(arm: Arm) -> list[fl.FaultResult]:
               f"longest to rest {max(_rest(r) for r in ss1):.3f} s")
         slow = max(rs, key=_rest)
         print(f"   longest to rest: {slow.fault.label()} {_rest(slow):.2f} s")
-        for what in ("mound (tip)", "mound (elbow)"):
-            w = _worst(rs, what)
-            if w is not None:
-                r, i = w
-                pk = max((x for x in rs for x in [_impact(x, what)] if x is not None), key=lambda x: x.peak)
-                print(f"   {what}: most energy {i.energy:.0f} J ({r.fault.label()}, {i.peak / 1e3:.1f} kN); "
-                      f"highest force {pk.peak / 1e3:.1f} kN")
+        w = _worst(rs, "mound")
+        if w is not None:
+            r, i = w
+            pk = max((x for x in rs for x in [_impact(x, "mound")] if x is not None), key=lambda x: x.peak)
+            print(f"   mound: most energy {i.energy:.0f} J ({r.fault.label()}, {i.peak / 1e3:.1f} kN); "
+                  f"highest force {pk.peak / 1e3:.1f} kN")
+        for r in ss1:
+            for i in r.impacts:
+                if "stop" in i.what:
+                    print(f"   SS1 impact: {r.fault.label()}: {i.what} {i.energy:.0f} J (rated {i.rating:.0f} J)")
         late = next(r for r in rs if r.fault.kind == "release_late" and abs(r.fault.shift - 0.08) < 1e-9)
         if late.ball is not None:
             print(f"   release_late by 80 ms: net speed {late.ball.net_speed:.1f} m/s, lands at "
@@ -147,10 +150,12 @@ def brakes(arm: Arm, zone5: list[fl.FaultResult] | None) -> None:
         slow = max(rs, key=_rest)
         imp = "no hard-stop impact" if w is None else \
             f"{w[1].energy:.0f} J ({w[0].fault.label()}, {w[1].energy - w[1].rating:+.0f} J on the rating)"
-        sl = w[0] if w is not None else None
         print(f"   x {k:g}: worst {J2_LOWER}: {imp}; stop impacts {stops_hit}; longest to rest "
-              f"{_rest(slow):.2f} s ({slow.fault.label()})"
-              + ("" if sl is None else f"; that fault trips on {sl.trip}"))
+              f"{_rest(slow):.2f} s ({slow.fault.label()})")
+        a = sa.SafetyAssessment(arm=arm, results=rs,
+                                zone=sa.keep_out_zone(rs, margin=0.3), stops=[])
+        for c in a.checks()[:2]:
+            print(f"      {c.name}: {'pass' if c.passed else 'FAIL'}; {c.note}")
 
 
 def main() -> None:
