@@ -115,13 +115,20 @@ def _setup(plant: th.PlantConfig, sensors: th.SensorConfig, controller: th.Contr
 def test_compiled_compliant_loop_equals_numpy_loop():
     # the compiled loop against the vectorised numpy loop (different code, same maths; it guards the scalar
     # compliant RK4 step, which replaced one with stage arrays, bit-identical), with backlash, the links' modes,
-    # one perturbed design per throw and a position trigger on the motor encoder; exact sensors: one encoder
-    # count flipped by round-off (1e-10 rad) changes the throw by more than the tolerance, in both engines
-    # (the notch of Q = 0.7 this test was written with: with the design's 0.3 the two engines' torques differ by
-    # up to 2.5e-5 N·m in 58 of 13,500 samples, above this test's 1e-6; measured, the cause not yet traced)
-    drive, ctrl, sens, ref = _setup(th.PlantConfig(), th.SensorConfig.perfect(), th.ControllerConfig.perfect(notch_q=0.7),
+    # the design's notch (Q = 0.3), one perturbed design per throw and a position trigger on the motor encoder;
+    # exact sensors: one encoder count flipped by round-off (1e-10 rad) changes the throw by more than the
+    # tolerance, in both engines.
+    # The records are compared up to t = 0.4 s (past every separation), not after: once the throw is over joint 1
+    # rattles in its backlash (measured, numba engine, throw 0: 10–25 entries/exits of the dead zone per 100
+    # samples from 0.4 s, motor-torque steps up to 41.9 N·m; none of it with PlantConfig(backlash=False)), and
+    # each contact crossed a round-off earlier or later amplifies the engines' 1e-14 N·m differences (first at
+    # t = 19.5 ms; e.g. the notch's coefficients are one formula in another order) about 10× per 50 ms, from
+    # 5e-11 N·m at 0.45 s to 1.7e-5 N·m by 0.75 s: chaos in the dead zone, not an engine difference.
+    # Before 0.4 s they agree to 1.0e-10 N·m, and a 0.1 % wrong notch Q in one engine differs by 4.9e-2 N·m there.
+    drive, ctrl, sens, ref = _setup(th.PlantConfig(), th.SensorConfig.perfect(), th.ControllerConfig.perfect(),
                                     n=3, rng=np.random.default_rng(3))
     assert drive.spring is not None and np.ndim(drive.spring.motor_inertia) == 2
+    np.testing.assert_array_equal(ctrl.notch[:, 2], ARM.compliance.notch_q)  # the design's Q
     q0, dq0 = np.tile(ref.q[0], (3, 1)), np.tile(ref.dq[0], (3, 1))
     q_c = MOTION.trajectory(np.array([0.29]))[0][0]
     trig = sim.Trigger(mode="position", delay=np.array([0.0, 1e-3, 2e-3]), joint=1, threshold=float(q_c[1]),
@@ -133,10 +140,11 @@ def test_compiled_compliant_loop_equals_numpy_loop():
     np.testing.assert_allclose(a.q_release, b.q_release, rtol=0, atol=1e-9)
     np.testing.assert_allclose(a.dq_release, b.dq_release, rtol=0, atol=1e-7)
     np.testing.assert_allclose(a.dq_motor_release, b.dq_motor_release, rtol=0, atol=1e-7)
-    np.testing.assert_allclose(a.record["q_motor"], b.record["q_motor"], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(a.record["tau_ref"], b.record["tau_ref"], rtol=0, atol=1e-6)
+    before = a.t < 0.4
+    assert np.all(a.t_separation < 0.4) and before.sum() == 800  # the window holds the whole throw
+    np.testing.assert_allclose(a.record["q_motor"][before], b.record["q_motor"][before], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.record["tau_ref"][before], b.record["tau_ref"][before], rtol=0, atol=1e-8)
     np.testing.assert_allclose(a.q_end, b.q_end, atol=1e-8)
-    # the motors and links really differ (a compliant plant, not a rigid one relabelled)
     assert np.max(np.abs(a.dq_release - a.dq_motor_release)) > 1e-3
 
 
