@@ -313,6 +313,20 @@ def test_joint_speed_limit_is_the_smaller_of_joint_and_motor():
     assert np.isinf(ARM.ddq_max[1]) and ARM.ddq_max[0] == ARM.joints[0].ddq_max
 
 
+def test_joint_speed_limit_includes_the_gearbox_input_speed():
+    # the gearbox input turns k_r times the joint, so its n1Max bounds the joint at n1Max/k_r; joint 2's
+    # catalogue gearbox allows less than its motor (drive_catalog.toml: n1Max 3000 rpm, motor 5000 rpm)
+    m2 = ARM.motors[1]
+    gb = m2.drive_train.gearbox if m2.drive_train is not None else None
+    assert gb is not None and gb.speed_in_max < m2.speed_max
+    free = ARM.with_joint(2, dq_max=None)
+    assert free.dq_max[1] == pytest.approx(gb.speed_in_max / m2.gear_ratio)
+    assert free.dq_max_limit[1] == "gearbox input speed"
+    assert ARM.with_joint(2, dq_max=0.5 * free.dq_max[1]).dq_max_limit[1] == "joint speed"
+    hand = ARM.with_motor(3, speed_max=100.0).with_joint(3, dq_max=None)  # hand-given figures: no gearbox named
+    assert hand.dq_max[2] == pytest.approx(100.0 / hand.motors[2].gear_ratio) and hand.dq_max_limit[2] == "motor speed"
+
+
 def test_torque_limits_and_motor_torque():
     eta, kr = ARM.efficiency, ARM.gear_ratio
     np.testing.assert_allclose(ARM.torque_peak_joint, eta * kr * [m.torque_peak for m in ARM.motors])

@@ -49,11 +49,13 @@ def test_arcmin_is_a_sixtieth_of_a_degree():
 def test_design_takes_the_catalogue_gearboxes_and_estimates_only_joint_3():
     c = ARM.compliance
     assert c is not None and not c.enabled  # shipped off: the rigid plant stays the default
-    # datasheet: Beckhoff AG2400 / alpha TP300 MF i = 10, torsional rigidity 700 N·m/arcmin, backlash 3 arcmin
-    # (drive_catalog.toml [gearbox.tp300_i10]), the gearbox of joints 1 and 2 (default_arm.toml [motor.1], [motor.2])
-    assert c.stiffness[:2] == pytest.approx((700.0 / ARCMIN, 700.0 / ARCMIN), rel=1e-12)
+    # datasheet: Beckhoff AG2400 / alpha TP300 MF, torsional rigidity 700 N·m/arcmin at i = 10 (joint 1,
+    # drive_catalog.toml [gearbox.tp300_i10]) and 900 N·m/arcmin at i = 7 (joint 2, [gearbox.tp300_i7]),
+    # backlash 3 arcmin for both (default_arm.toml [motor.1], [motor.2])
+    assert c.stiffness[:2] == pytest.approx((700.0 / ARCMIN, 900.0 / ARCMIN), rel=1e-12)
     assert c.backlash[:2] == pytest.approx((3 * ARCMIN, 3 * ARCMIN), rel=1e-12)
-    assert c.stiffness[0] == c.stiffness[1] == catalog().gearboxes["tp300_i10"].stiffness
+    assert c.stiffness[0] == catalog().gearboxes["tp300_i10"].stiffness
+    assert c.stiffness[1] == catalog().gearboxes["tp300_i7"].stiffness
     # J_m = k_r²·(rotor + gearbox input): AM8062-0L 20 kg·cm² (Beckhoff AM8000 catalogue) + TP300 MF i = 10
     # 49.5 kg·cm² (AG2400 technical data), i = 10: 100 × 69.5e-4 = 0.695 kg·m², the figure joint 1's mode moves with
     _, j_m, _ = th.gearbox_inertias(ARM)

@@ -61,8 +61,8 @@ def test_electrical_power_is_mechanical_plus_losses(report):
     k = int(np.argmax(np.abs(j2["motor_torque"])))
     tm, w = j2["motor_torque"][k], j2["motor_speed"][k]
     i = float(drives.current_of_torque(m.motor, tm))
-    # 3·I²·R(40 °C) with the phase resistance 0.035 Ω (Beckhoff R20 0.07 Ω phase-phase / 2)
-    p_cu = 3 * i * i * 0.035 * (1 + drives.ALPHA_COPPER * (40 - 20))
+    # 3·I²·R(40 °C) with the phase resistance 0.04 Ω (Beckhoff AM8074-0T R20 0.08 Ω phase-phase / 2)
+    p_cu = 3 * i * i * 0.04 * (1 + drives.ALPHA_COPPER * (40 - 20))
     assert j2["power_w"][k] == pytest.approx(tm * w + p_cu + float(drives.speed_losses(m.motor, w)), rel=1e-9)
     assert np.all(j2["power_w"] - j2["motor_torque"] * j2["motor_speed"] >= 0)  # losses are losses
 
@@ -70,8 +70,8 @@ def test_electrical_power_is_mechanical_plus_losses(report):
 def test_envelope_ratio_is_reported_as_measured(report):
     """The plan is made against the rectangle; the report states how it sits against the envelope.
 
-    Measured (docs/drives.md): joint 2 0.78 at 2,363 rpm (209.3 N·m of 268, braking),
-    joint 3 0.90 (at the planner's 10 % margin on the rectangle). Asserted: the ratio is the
+    Measured (docs/drives.md, before joint 2's re-sizing): joint 2 0.78 at 2,363 rpm (209.3 N·m of 268,
+    braking), joint 3 0.90 (at the planner's 10 % margin on the rectangle). Asserted: the ratio is the
     independent max over samples of |T| / the quadrant's curve from pitchbot.arm.drives.
     """
     for j, J in enumerate(report["joints"]):

@@ -26,19 +26,19 @@ def load(d):
 def test_default_design_names_real_parts_and_takes_their_figures():
     m1, m2, m3 = ARM.motors
     assert (m2.drive_train.motor_id, m2.drive_train.drive_id, m2.drive_train.gearbox_id) == (
-        "am8073_0t", "ax5190", "tp300_i10")
-    # Beckhoff AM8000 manual v4.9.1, AM8073-0T at 400 V: M0max = 268 N·m at I0max = 180 A,
-    # Nmax = 5000 rpm, J = 135 kg·cm², 44.8 kg; AX5190 peak 180 A (AX5000 manual v3.2.3 §6.2.4),
+        "am8074_0t", "ax5190", "tp300_i7")
+    # Beckhoff AM8000 manual v4.9.1, AM8074-0T at 400 V: M0max = 355 N·m at I0max = 180 A,
+    # Nmax = 5000 rpm, J = 180 kg·cm², 55 kg; AX5190 peak 180 A (AX5000 manual v3.2.3 §6.2.4),
     # so the drive does not limit it.
-    assert m2.torque_peak == pytest.approx(268.0)
+    assert m2.torque_peak == pytest.approx(355.0)
     assert m2.speed_max == pytest.approx(5000 * RPM)
-    # TP300 MF i = 10 (Beckhoff AG2400 table): J1 49.5 kg·cm², 60 kg, efficiency 0.95
-    assert m2.rotor_inertia == pytest.approx(135e-4 + 49.5e-4)
-    assert m2.stator_mass == pytest.approx(44.8 + 60.0)
-    assert m2.efficiency == 0.95 and m2.gear_ratio == 10.0
+    # TP300 MF i = 7 (Beckhoff AG2400 table): J1 61.2 kg·cm², 60 kg, efficiency 0.95
+    assert m2.rotor_inertia == pytest.approx(180e-4 + 61.2e-4)
+    assert m2.stator_mass == pytest.approx(55.0 + 60.0)
+    assert m2.efficiency == 0.95 and m2.gear_ratio == 7.0
     # continuous: the thermal model at standstill with R_th derived from the S1 rating gives
-    # the datasheet's M0 = 70 N·m back (the drive's 90 A does not limit I0 = 45.6 A)
-    assert m2.torque_continuous == pytest.approx(70.0, rel=0.01)
+    # the datasheet's M0 = 92 N·m back (the drive's 90 A does not limit I0 = 49.8 A)
+    assert m2.torque_continuous == pytest.approx(92.0, rel=0.01)
     # joint 3 names no gearbox: ratio, efficiency and mass are the design file's
     assert m3.drive_train.gearbox is None and m3.stator_mass == 8.0 and m3.efficiency == 0.95
     assert m3.torque_peak == pytest.approx(37.8)  # AM8044-0J M0max (AX5125 gives 50 A ≥ 40 A)
@@ -57,7 +57,7 @@ def test_torque_available_is_the_envelope_for_parts_and_the_rectangle_by_hand():
     assert t.shape == (3, 3)
     assert np.allclose(t[0], ARM.torque_peak_motor)  # standstill: the current limit
     cat = catalog()
-    m, d = cat.motors["am8073_0t"].motor, cat.drives["ax5190"]
+    m, d = cat.motors["am8074_0t"].motor, cat.drives["ax5190"]
     assert t[1, 1] == pytest.approx(float(drives.torque_available(m, d, 300.0)))
     assert t[1, 1] < ARM.motors[1].torque_peak  # back-EMF: less than the peak at 2865 rpm
     assert t[2, 1] == 0.0 and t[2, 0] == 0.0 and t[2, 2] == 0.0  # beyond the maximum speeds
@@ -77,11 +77,11 @@ def test_torque_available_is_the_envelope_for_parts_and_the_rectangle_by_hand():
 
 
 @pytest.mark.parametrize("edit, words", [
-    (lambda m: m.update(torque_peak=300.0), ["motor.2.torque_peak", "catalogue part 'am8073_0t'", "remove"]),
+    (lambda m: m.update(torque_peak=300.0), ["motor.2.torque_peak", "catalogue part 'am8074_0t'", "remove"]),
     (lambda m: m.update(speed_max=100.0), ["motor.2.speed_max", "remove"]),
-    (lambda m: m.update(catalog_motor="am8999"), ["motor.2.catalog_motor", "am8073_0t"]),
+    (lambda m: m.update(catalog_motor="am8999"), ["motor.2.catalog_motor", "am8074_0t"]),
     (lambda m: m.update(catalog_drive="ax5125"), ["motor.2.catalog_drive", "current_peak", "180"]),
-    (lambda m: m.update(gear_ratio=5.0), ["motor.2.gear_ratio", "tp300_i10", "gear_ratio = 10"]),
+    (lambda m: m.update(gear_ratio=5.0), ["motor.2.gear_ratio", "tp300_i7", "gear_ratio = 7"]),
     (lambda m: [m.pop(k) for k in ("catalog_gearbox", "bearing_offset", "stator_mass")],
      ["motor.2.stator_mass", "missing"]),
     (lambda m: m.pop("catalog_gearbox"), ["motor.2.bearing_offset", "no catalog_gearbox", "remove bearing_offset"]),
@@ -102,8 +102,8 @@ def test_a_weaker_drive_can_be_accepted_explicitly():
     d = copy.deepcopy(BASE)
     d["motor"]["2"].update(catalog_drive="ax5125", allow_weaker_drive=True)
     arm = load(d)
-    # AX5125 peak 50 A: T(50 A) on the linear part, kt = 1.53 N·m/A
-    assert arm.motors[1].torque_peak == pytest.approx(1.53 * 50.0)
+    # AX5125 peak 50 A: T(50 A) on the linear part, kt = 1.85 N·m/A (AM8074-0T)
+    assert arm.motors[1].torque_peak == pytest.approx(1.85 * 50.0)
     assert Arm.from_toml_string(arm.to_toml()) == arm
 
 
@@ -114,21 +114,21 @@ def test_changing_a_rating_makes_the_motor_hand_given():
     assert Arm.from_toml_string(arm.to_toml()) == arm
     # another gear ratio keeps motor and drive but not the gearbox (whose ratio it was)
     arm = ARM.with_motor(2, gear_ratio=8.0)
-    assert arm.motors[1].drive_train.motor_id == "am8073_0t" and arm.motors[1].drive_train.gearbox is None
+    assert arm.motors[1].drive_train.motor_id == "am8074_0t" and arm.motors[1].drive_train.gearbox is None
     assert Arm.from_toml_string(arm.to_toml()) == arm
     # a mass change keeps all parts
     assert ARM.with_motor(2, stator_mass=90.0).motors[1].drive_train == ARM.motors[1].drive_train
 
 
 def _inline_design():
-    """Motor 2 with the AM8073-0T and AX5190 datasheet figures inline instead of by catalogue key."""
+    """Motor 2 with the AM8074-0T and AX5190 datasheet figures inline instead of by catalogue key."""
     from importlib import resources
 
     cat = tomllib.loads((resources.files("pitchbot") / "data" / "drive_catalog.toml").read_text(encoding="utf-8"))
     d = copy.deepcopy(BASE)
     m = d["motor"]["2"]
     del m["catalog_motor"], m["catalog_drive"]
-    m["datasheet"] = dict(cat["motor"]["am8073_0t"], source="Beckhoff AM8000 operating instructions v4.9.1, §4.9")
+    m["datasheet"] = dict(cat["motor"]["am8074_0t"], source="Beckhoff AM8000 operating instructions v4.9.1, §4.9")
     m["drive"] = dict(cat["drive"]["ax5190"], source="Beckhoff AX5000 system manual v3.2.3, §6.2.4")
     return d
 
@@ -146,7 +146,7 @@ def test_datasheet_figures_inline_give_the_same_motor_as_the_catalogue_key():
 
 
 @pytest.mark.parametrize("edit, words", [
-    (lambda m: m.update(catalog_motor="am8073_0t"), ["motor.2.catalog_motor", "together with", "keep one"]),
+    (lambda m: m.update(catalog_motor="am8074_0t"), ["motor.2.catalog_motor", "together with", "keep one"]),
     (lambda m: m["datasheet"].pop("kt"), ["motor.2.datasheet.kt", "missing"]),
     (lambda m: m["datasheet"].update(ke_v_per_krpm=60.0), ["bad.toml", "motor.2.datasheet.ke", "√3·ke", "V/1000 rpm"]),
     (lambda m: m["drive"].update(current_peak=20.0), ["bad.toml", "motor.2.drive.current_peak", "below the continuous"]),

@@ -72,8 +72,13 @@ def test_a_brake_engaging_at_speed_absorbs_the_energy_the_dynamics_say():
     # is the brakes', so ΔE(T + U) = ∫ τ_brake·q̇ dt
     fault = fl.Fault("sto", t=0.0, brake=True, friction=False, ground=False, hard_stops=False, horizon=0.3)
     raw = _from_state([0.0, 0.8, 0.2], [1.5, 6.0, 8.0], fault)
-    e = _energy(raw.q, raw.dq)
-    power = np.einsum("ij,ij->i", raw.tau[:, 1], raw.dq)
+    # while the coupled planar joints 2 and 3 both slip: once one of them is held at rest its brake
+    # holds it by resetting its speed each step, which is not a torque in tau (measured: 2.2 J of the
+    # 260 J after joint 3 holds, on joint 2's AM8074-0T + TP300 i = 7 design)
+    k = int(np.argmax(np.any(raw.dq[:, 1:] == 0.0, axis=1)))
+    assert k > 100
+    e = _energy(raw.q[: k + 1], raw.dq[: k + 1])
+    power = np.einsum("ij,ij->i", raw.tau[: k + 1, 1], raw.dq[: k + 1])
     work = float(np.sum(0.5 * (power[1:] + power[:-1])) * fault.dt)
     drop = float(e[-1] - e[0])
     assert drop < -50.0  # the brakes took a real share of the energy

@@ -60,8 +60,12 @@ def test_smooth_knee_is_conservative_and_within_its_bound():
         gain = 1 / ((m.torque_peak - m.kt * m.knee) / (m.current_peak - m.knee)) - 1 / m.kt
         i_smooth = (-r * e + np.sqrt((r * e) ** 2 - a * (e * e - smooth * v * v))) / a / np.sqrt(2)  # A rms
         err = i_smooth - np.abs(drives.current_of_torque(m, t))
-        assert np.max(err) <= gain * delta / 2 * (1 + 1e-6)
-        assert np.max(err) > 0.9 * gain * delta / 2  # the bound is attained at the knee, not loose
+        if gain >= 0:  # the knee saturates: the smooth ramp's excess, at most gain·δ/2, attained at the knee
+            assert np.max(err) <= gain * delta / 2 * (1 + 1e-6)
+            assert np.max(err) > 0.9 * gain * delta / 2  # the bound is attained at the knee, not loose
+        else:  # torque per amp rises past the knee: taken as linear, I = T/kt (voltage_usage docstring)
+            np.testing.assert_allclose(i_smooth, t / m.kt, rtol=1e-6, atol=1e-9)
+            assert np.all(err >= -1e-9)
 
 
 CASES = [(mph, zone) for mph in (80, 90, 100) for zone in (1, 3, 5, 7, 9)]
@@ -138,19 +142,20 @@ def test_hand_given_motors_have_no_bus_and_still_round_trip():
 
 
 def test_a_weak_bus_is_a_named_motor_envelope_failure():
-    """Joint 2's AX5190 on a 380 V bus instead of 565 V (an inline [motor.2.drive]): its motoring curve
-    ends at 402·380/565 = 270 rad/s (2,583 rpm) at the motor, below what 100 mph asks of joint 2."""
+    """Joint 2's AX5190 on a 300 V bus instead of 565 V (an inline [motor.2.drive]): its AM8074-0T's
+    motoring curve ends at 329·300/565 = 175 rad/s (1,670 rpm; drives.py's no-load speed V_max/(p·λ) on
+    565 V) at the motor, below the ~2,070 rpm 100 mph asks of joint 2."""
     text = ARM.to_toml().replace('catalog_drive = "ax5190"', "").replace(
-        "\n[motor.3]", '\n[motor.2.drive]\nsource = "AX5190 on a 380 V bus"\ncurrent_continuous = 90.0\n'
-        "current_peak = 180.0\nbus_voltage = 380.0\n\n[motor.3]", 1)
+        "\n[motor.3]", '\n[motor.2.drive]\nsource = "AX5190 on a 300 V bus"\ncurrent_continuous = 90.0\n'
+        "current_peak = 180.0\nbus_voltage = 300.0\n\n[motor.3]", 1)
     arm = Arm.from_toml_string(text)
-    assert arm.motors[1].drive_train.drive.bus_voltage == 380.0
+    assert arm.motors[1].drive_train.drive.bus_voltage == 300.0
     with pytest.raises(PlanInfeasible) as err:
         plan(arm, batter=BATTER, target=5, speed_mph=100)
     e = err.value
     assert (e.limit, e.joint) == ("motor envelope", 2)
     assert "rpm" in e.unit and e.required > e.available
-    assert "380 V bus" in e.fix and "slower pitch" in e.fix and "rpm" in str(e)
+    assert "300 V bus" in e.fix and "slower pitch" in e.fix and "rpm" in str(e)
 
 
 def test_the_readme_drive_figures(plans):
@@ -160,10 +165,10 @@ def test_the_readme_drive_figures(plans):
     f100 = drive_figures(plans[(100, 5)].drive, plans[(100, 5)].duty)
     assert abs(f90["envelope_ratio"][1] - 0.90) < 0.01 and abs(f100["envelope_ratio"][1] - 0.90) < 0.01
     assert abs(f90["envelope_ratio"][2] - 0.90) < 0.01 and abs(f100["envelope_ratio"][2] - 0.90) < 0.01
-    assert abs(f90["bus_peak_power_w"] / 1e3 - 67.4) < 1.0 and abs(f100["bus_peak_power_w"] / 1e3 - 74.4) < 1.0
-    assert abs(f90["bus_regen_energy_j"] / 1e3 - 2.95) < 0.05 and abs(f100["bus_regen_energy_j"] / 1e3 - 3.68) < 0.05
-    assert abs(f90["capacitor_f"] * 1e3 - 42) < 1.0 and abs(f100["capacitor_f"] * 1e3 - 52) < 1.0
-    assert abs(f90["brake_peak_power_w"] / 1e3 - 43.2) < 1.0 and abs(f100["brake_peak_power_w"] / 1e3 - 51.5) < 1.0
+    assert abs(f90["bus_peak_power_w"] / 1e3 - 63.7) < 1.0 and abs(f100["bus_peak_power_w"] / 1e3 - 72.4) < 1.0
+    assert abs(f90["bus_regen_energy_j"] / 1e3 - 2.71) < 0.05 and abs(f100["bus_regen_energy_j"] / 1e3 - 3.38) < 0.05
+    assert abs(f90["capacitor_f"] * 1e3 - 38.5) < 1.0 and abs(f100["capacitor_f"] * 1e3 - 48.0) < 1.0
+    assert abs(f90["brake_peak_power_w"] / 1e3 - 39.0) < 1.0 and abs(f100["brake_peak_power_w"] / 1e3 - 46.4) < 1.0
     rate90, rate100 = f90["sustained_pitches_per_minute"], f100["sustained_pitches_per_minute"]
-    assert abs(rate90 - 38) < 2 and abs(rate100 - 28) < 2
+    assert abs(rate90 - 41) < 2 and abs(rate100 - 31) < 2
     assert f90["limiting_joint"] == f100["limiting_joint"] == 2

@@ -5,6 +5,7 @@ Jacobian, the torques from Pinocchio's RNEA on the exported URDF, the plate loca
 release state again, and the limits from the design file.
 """
 
+import dataclasses
 import json
 
 import numpy as np
@@ -14,7 +15,7 @@ from pitchbot.arm.design import Arm
 from pitchbot.ball.flight import fly
 from pitchbot.field.batter import Batter
 from pitchbot.field.targets import target_point
-from pitchbot.planning.planner import Plan, PlanError, PlanInfeasible, plan
+from pitchbot.planning.planner import Plan, PlanError, PlanInfeasible, PlanOptions, plan
 from pitchbot.units import FT, IN, MPH
 
 ARM = Arm.default()
@@ -187,6 +188,24 @@ def test_slow_motor_names_the_speed_limit():
         plan(slow, batter=RHB, target=5, speed_mph=100)
     assert err.value.limit == "motor speed"
     assert "slower pitch" in str(err.value)
+
+
+def test_slow_gearbox_names_its_input_speed():
+    # joint 2's gearbox allowed 30 rad/s at its input = 30/k_r ≈ 4 rad/s at the joint: with joint 3 at most
+    # 45 rad/s × 0.75 m ≈ 34 m/s, no release pose reaches 100 mph (44.7 m/s), and joint 2 is the furthest
+    # over its bound. The changed gearbox is not a catalogue part: set on the frozen design directly.
+    m2 = ARM.motors[1]
+    assert m2.drive_train is not None and m2.drive_train.gearbox is not None
+    gb = dataclasses.replace(m2.drive_train.gearbox, speed_in_max=30.0)
+    motors = list(ARM.motors)
+    motors[1] = dataclasses.replace(m2, drive_train=dataclasses.replace(m2.drive_train, gearbox=gb))
+    slow = dataclasses.replace(ARM, motors=tuple(motors))
+    assert slow.dq_max_limit[1] == "gearbox input speed"
+    with pytest.raises(PlanInfeasible) as err:
+        plan(slow, batter=RHB, target=5, speed_mph=100)
+    assert err.value.limit == "gearbox input speed" and err.value.joint == 2
+    assert err.value.available == pytest.approx((1.0 - PlanOptions().margin) * 30.0 / m2.gear_ratio)  # with the margin
+    assert "joint 2 gearbox input speed" in str(err.value) and "n1Max" in str(err.value)
 
 
 def test_warm_start_gives_the_same_pitch(default_plan):

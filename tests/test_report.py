@@ -19,7 +19,7 @@ def test_summary_is_json_and_consistent():
     assert s["masses_kg"]["total"] == pytest.approx(ARM.mass_total)
     assert s["masses_kg"]["bodies"] == pytest.approx(ARM.params().mass.tolist())
     j2 = s["joints"][1]
-    # motor 2: 5000 rpm at the shaft (AM8073-0T), 500 rpm after a 10:1 gearbox (the shipped file's figures)
+    # motor 2: 5000 rpm at the shaft (AM8074-0T), 714 rpm after a 7:1 gearbox (the shipped file's figures)
     assert j2["motor"]["speed_max_rpm"] == pytest.approx(ARM.motors[1].speed_max / RPM)
     assert j2["joint_side"]["speed_max_rpm"] == pytest.approx(j2["motor"]["speed_max_rpm"] / ARM.motors[1].gear_ratio)
     assert j2["joint_side"]["torque_peak_nm"] == pytest.approx(ARM.torque_peak_joint[1])
@@ -66,6 +66,6 @@ def test_report_text():
     text = design_report(ARM)
     assert text.startswith(f"Arm design: {ARM.name}")
     for needle in ("DH table", "Base on the mound", "release window", "Masses [kg]", "Joints", "Motors",
-                   "5000 rpm", "500.0 rpm", "mph", ARM.motors[2].source):
+                   "5000 rpm", "714.3 rpm", "mph", ARM.motors[2].source):
         assert needle in text, needle
     assert f"{ARM.mass_total:.3f}" in text

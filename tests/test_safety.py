@@ -131,18 +131,19 @@ def test_stopping_data_categories_and_speeds():
             angles = [r.angle for r in rs]
             # faster starts need more angle to stop (monotone; ∝ speed² at constant torque)
             assert all(a < b for a, b in itertools.pairwise(angles))
-    # category 1 stops on the drives first, at their peak torque: 2–5× the brakes' on each joint
-    # (design file: 74/36.7, 268/50.8, 37.8/10.2 N·m at the motor), so in less angle
+    # category 1 stops on the drives first, at their peak torque: 2–7× the brakes' on each joint
+    # (design file: 74/36.7, 355/50.8, 37.8/10.2 N·m at the motor), so in less angle
     for j in (1, 2, 3):
         c0 = next(r for r in rows if r.category == 0 and r.joint == j and r.fraction == 1.0)
         c1 = next(r for r in rows if r.category == 1 and r.joint == j and r.fraction == 1.0)
         assert c1.angle < c0.angle
         assert math.isfinite(c1.time)
-    # the figures docs/safety.md's stopping table quotes (joint 2 from 26.7 rad/s), pinned as measured;
-    # the category 0 angle is near the issue's estimate, 4.9 rad at a constant 500 N·m from 25 rad/s
+    # the figures docs/safety.md's stopping table quotes (joint 2 from 26.7 rad/s), pinned as measured
+    # on joint 2's AM8074-0T + TP300 i = 7 (its brake gives 7 × 50.8 = 356 N·m at the joint; the issue's
+    # estimate was 4.9 rad at a constant 500 N·m from 25 rad/s)
     j2 = {r.category: r for r in rows if r.joint == 2 and abs(r.fraction - 2 / 3) < 1e-9}
-    assert j2[0].angle == pytest.approx(4.609, abs=0.005) and j2[0].time == pytest.approx(0.321, abs=0.001)
-    assert j2[1].angle == pytest.approx(0.913, abs=0.005) and j2[1].time == pytest.approx(0.069, abs=0.001)
+    assert j2[0].angle == pytest.approx(6.363, abs=0.005) and j2[0].time == pytest.approx(0.4325, abs=0.001)
+    assert j2[1].angle == pytest.approx(1.050, abs=0.005) and j2[1].time == pytest.approx(0.0817, abs=0.001)
     # joint 1 (vertical axis: no gravity, and its inertia does not change while it turns alone) stops
     # on its brake at a constant deceleration after the brake's engage time d: the angle is then
     # ω0·d + ω0·(t − d)/2 (kinematics), less the little friction takes during d. The figures the
@@ -150,7 +151,7 @@ def test_stopping_data_categories_and_speeds():
     d = Arm.default().safety.brake_delay[0]
     j1 = next(r for r in rows if r.joint == 1 and r.category == 0 and r.fraction == 1.0)
     assert j1.angle == pytest.approx(j1.speed * (d + (j1.time - d) / 2), rel=0.03)
-    assert j1.angle == pytest.approx(0.632, abs=0.005) and j1.time == pytest.approx(0.096, abs=0.001)
+    assert j1.angle == pytest.approx(0.635, abs=0.005) and j1.time == pytest.approx(0.097, abs=0.001)
 
 
 def test_safety_command_prints_stopping_data_and_the_zone_and_writes_the_plots(tmp_path, capsys):
@@ -177,7 +178,7 @@ def test_safety_command_prints_stopping_data_and_the_zone_and_writes_the_plots(t
 
 def test_the_default_design_figures_docs_safety_md_quotes():
     # docs/safety.md quotes these measured figures of the 90 mph pitch to zone 5 ('pitchbot safety
-    # --speed 90', the default design with the TP300 on joint 1): pinned here, ± 8 J. Each impact is bounded by the arm's kinetic energy when the fault
+    # --speed 90', the default design with joint 2's AM8074-0T + TP300 i = 7): pinned here, ± 8 J. Each impact is bounded by the arm's kinetic energy when the fault
     # strikes (dynamics.kinetic_energy of the recorded throw, 2.6 kJ at most): the absorber cannot
     # take more than the arm had.
     from pitchbot.arm import dynamics as dyn
@@ -188,13 +189,20 @@ def test_the_default_design_figures_docs_safety_md_quotes():
            for f, res in zip(faults, throw(_plan(), fault=faults))}
     k = round(0.2 / (r.t[1] - r.t[0]))
     ke = float(dyn.kinetic_energy(r.arm.dynamics_model(with_ball=False), r.q[k], r.dq[k]))
-    for kind, (lo, hi) in {"encoder": (940, 956), "sto": (861, 877), "supply_loss": (821, 837)}.items():
+    for kind, (lo, hi) in {"encoder": (778, 794), "sto": (665, 681), "supply_loss": (854, 870)}.items():
         assert lo <= got[kind].energy <= hi, (kind, got[kind].energy)
         assert got[kind].energy < ke
         assert not got[kind].ok  # over the 600 J rating
-    # SS1 at every instant of the sweep brakes on the drives: no hard-stop impact at all
-    ss1 = throw(_plan(), fault=sa.sweep_faults(_plan(), step=0.02, kinds=("ss1",)))
-    assert all(not [i for i in res.impacts if "stop" in i.what] for res in ss1)
+    # SS1 brakes on the drives: before joint 2's re-sizing no instant of the sweep reached a hard stop;
+    # on the AM8074-0T + TP300 i = 7 design SS1 at 0.24 s and 0.26 s (the follow-through) puts joint 3
+    # on its lower stop, 405 J (over its 250 J rating) and 159 J: pinned as measured, ± 8 J
+    faults = sa.sweep_faults(_plan(), step=0.02, kinds=("ss1",))
+    hits = {round(f.t, 3): [i for i in res.impacts if "stop" in i.what]
+            for f, res in zip(faults, throw(_plan(), fault=faults))}
+    assert {t for t, i in hits.items() if i} == {0.24, 0.26}
+    assert [i.what for i in hits[0.24]] == [i.what for i in hits[0.26]] == ["joint 3 lower stop"]
+    assert 397 <= hits[0.24][0].energy <= 413 and not hits[0.24][0].ok
+    assert 151 <= hits[0.26][0].energy <= 167 and hits[0.26][0].ok
 
 
 def test_verify_carries_the_safety_verdict():
@@ -298,10 +306,11 @@ def _plan_100(brake_scale: float):
 
 
 def test_stronger_brakes_and_the_worst_fault_docs_safety_md_quotes():
-    # docs/safety.md: the worst fault of 'pitchbot safety --speed 100 --targets "1;5;9"' on zone 5 is a
-    # supply loss at 0.180 s, and 'pitchbot safety --speed 100 --target 5 --brake-scale 2' (or 3) is
-    # the "stronger brakes" fix. Here that fault on each brake scale, the energies pinned as measured
-    # (± 8 J, the default design with the TP300 on joint 1)
+    # docs/safety.md: on the design before joint 2's re-sizing the worst fault of 'pitchbot safety --speed
+    # 100 --targets "1;5;9"' on zone 5 was a supply loss at 0.180 s, and 'pitchbot safety --speed 100
+    # --target 5 --brake-scale 2' (or 3) the "stronger brakes" fix. Here that fault on each brake scale,
+    # pinned as measured on joint 2's AM8074-0T + TP300 i = 7 (± 8 J): it trips on undervoltage and
+    # the design's brakes already keep the stop within its rating
     from pitchbot.arm import dynamics as dyn
 
     fault = fl.Fault("supply_loss", t=0.18)
@@ -317,14 +326,11 @@ def test_stronger_brakes_and_the_worst_fault_docs_safety_md_quotes():
         assert p.arm.safety.brake_torque == pytest.approx([scale * t for t in base.arm.safety.brake_torque])
         assert p.arm.safety.brake_delay == base.arm.safety.brake_delay
         r = throw(p, fault=fault)
-        assert r.trip == "overvoltage"  # the regenerated energy has nowhere to go (no chopper)
+        assert r.trip == "undervoltage"
         got[scale] = {i.what: i for i in r.impacts if "stop" in i.what}
     one = got[1.0]["joint 2 lower stop"]
-    assert 1515 <= one.energy <= 1531 and not one.ok and one.energy < ke  # the absorber took less than the arm had
-    two = got[2.0]["joint 2 lower stop"]
-    assert 0 < two.energy < one.energy  # more brake torque, less left for the stop
-    assert 370 <= two.energy <= 386 and two.ok  # within the 600 J rating
-    assert got[3.0] == {}  # three times the brakes: the arm stops before any hard stop
+    assert 153 <= one.energy <= 169 and one.ok and one.energy < ke  # the absorber took less than the arm had
+    assert got[2.0] == {} and got[3.0] == {}  # twice or three times the brakes: no hard stop reached
 
 
 def test_brake_scaling_refuses_what_it_cannot_do(tmp_path, capsys):

@@ -127,13 +127,13 @@ def test_parts_design_of_the_defaults_own_parts_is_the_default() -> None:
     from pitchbot.analysis.sizing import JointParts, PartsDesign
 
     base = Arm.default()
-    own = PartsDesign((JointParts("am8073_0t", "ax5190", "tp300_i10", 10.0), JointParts("am8044_0j", "ax5125", "", 10.0)))
+    own = PartsDesign((JointParts("am8074_0t", "ax5190", "tp300_i7", 7.0), JointParts("am8044_0j", "ax5125", "", 10.0)))
     arm = own.build(base)
     for a, b in zip(arm.motors, base.motors):
         for k in ("torque_peak", "torque_continuous", "speed_max", "rotor_inertia", "stator_mass", "gear_ratio",
                   "efficiency", "viscous", "coulomb"):
             assert getattr(a, k) == pytest.approx(getattr(b, k), rel=1e-12), k
-    assert arm.motors[1].drive_train.gearbox_id == "tp300_i10" and arm.motors[2].drive_train.gearbox is None
+    assert arm.motors[1].drive_train.gearbox_id == "tp300_i7" and arm.motors[2].drive_train.gearbox is None
 
 
 def test_pruning_measures_the_envelope_as_the_drive_report_does() -> None:
@@ -145,11 +145,11 @@ def test_pruning_measures_the_envelope_as_the_drive_report_does() -> None:
     base = Arm.default()
     p = _default_plan()
     c2 = joint_candidates(base, [p], 2)
-    own = next(c for c in c2 if (c.parts.motor, c.parts.drive, c.parts.gearbox) == ("am8073_0t", "ax5190", "tp300_i10"))
+    own = next(c for c in c2 if (c.parts.motor, c.parts.drive, c.parts.gearbox) == ("am8074_0t", "ax5190", "tp300_i7"))
     rep = drive_report(base, p)["joints"][1]
     assert own.envelope_ratio == pytest.approx(rep["envelope_ratio_max"], rel=1e-9)
-    # T2B: the TP300's 2280 N·m (Beckhoff AG2400 table) against the plan's peak joint torque
-    assert own.gearbox_torque_ratio == pytest.approx(np.max(np.abs(p.tau[:, 1])) / 2280.0, rel=1e-9)
+    # T2B: the TP300 i = 7's 3960 N·m (Beckhoff AG2400 table) against the plan's peak joint torque
+    assert own.gearbox_torque_ratio == pytest.approx(np.max(np.abs(p.tau[:, 1])) / 3960.0, rel=1e-9)
     # the catalogue's smallest gearbox at joint 2: nothing fits, and the verdict says by how much
     tiny = joint_candidates(base, [p], 2, gearboxes=["tp004_i10"])
     assert tiny and all(c.gearbox_torque_ratio > 5 for c in tiny)

@@ -101,5 +101,5 @@ def test_a_true_arm_that_cannot_be_thrown_is_named():
         th.PlantConfig(true_arm="my_arm.toml")  # type: ignore[arg-type]
     arm = _plan().arm
     other = dataclasses.replace(arm, motors=tuple(dataclasses.replace(m, gear_ratio=12.0) for m in arm.motors))
-    with pytest.raises(th.ThrowError, match=r"gear ratios \[12.0, 12.0, 12.0\].*\[10.0, 10.0, 10.0\]"):
+    with pytest.raises(th.ThrowError, match=r"gear ratios \[12.0, 12.0, 12.0\].*\[10.0, 7.0, 10.0\]"):
         th.throw(_plan(), plant=th.PlantConfig(true_arm=other))

@@ -31,10 +31,10 @@ def default_matrix(roster: dict[str, Any]) -> Any:
 
 @pytest.fixture(scope="module")
 def weak_matrix(roster: dict[str, Any]) -> Any:
-    # motor 2 peak torque 180 → 106 N·m: the planner (10 % margin) throws 80 mph but not 100 mph
-    # (planner's figures with the spin device on the forearm: 80 mph needs 100.1 N·m of joint 2's motor
-    # with the margin, so 100 N·m no longer throws it; 100 mph asks 137.6 N·m)
-    weak = Arm.default().with_motor(2, torque_peak=106.0)
+    # motor 2 peak torque 355 → 170 N·m: the planner (10 % margin) throws 80 mph but not 100 mph
+    # (planner's figures for the AM8074-0T at i = 7 with the spin device, hand-given rectangles: 80 mph
+    # does not plan with a 140 N·m peak and does with 160; 100 mph asks 180 N·m of a 170 N·m motor)
+    weak = Arm.default().with_motor(2, torque_peak=170.0)
     return verify(weak, roster={"typical_r": roster["typical_r"]}, zones=(1,), speeds=(80.0, 100.0),
                   options=VerifyOptions(n=50))
 

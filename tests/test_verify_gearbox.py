@@ -85,7 +85,7 @@ def test_each_limit_fails_r5_naming_it_and_its_fix(joint, name):
     check = gearbox_check(rep)
     assert not check.passed and check.margin < 0
     lim = LIMITS[name]
-    assert f"joint {joint} gearbox 'tp300_i10' {name}" in check.note
+    assert f"joint {joint} gearbox '{arm.motors[joint - 1].drive_train.gearbox_id}' {name}" in check.note
     assert f"({lim.symbol})" in check.note and f"fix: {lim.fix}" in check.note
     text = "\n".join(gearbox_lines(rep))
     assert "FAILS" in text and f"{name}: the pitch asks" in text
@@ -147,9 +147,9 @@ def test_the_readme_gearbox_figures():
     g90 = _plan().gearbox["joints"]
     g100 = plan(ARM, batter=BATTER, target=5, speed_mph=100.0).gearbox["joints"]
     tilt90, tilt100 = g90[0]["margins"]["tilting_moment"], g100[0]["margins"]["tilting_moment"]
-    assert abs(tilt90 - 1.79) < 0.05 and abs(tilt100 - 1.62) < 0.05
+    assert abs(tilt90 - 1.76) < 0.05 and abs(tilt100 - 1.60) < 0.05
     t2b90, t2b100 = g90[1]["margins"]["acceleration_torque"], g100[1]["margins"]["acceleration_torque"]
-    assert abs(t2b90 - 1.17) < 0.05 and abs(t2b100 - 1.17) < 0.05
+    assert abs(t2b90 - 2.07) < 0.05 and abs(t2b100 - 2.03) < 0.05
     n90, n100 = g90[1]["margins"]["input_speed"], g100[1]["margins"]["input_speed"]
-    assert abs(n90 - 1.17) < 0.05 and abs(n100 - 1.02) < 0.05
+    assert abs(n90 - 1.66) < 0.05 and abs(n100 - 1.45) < 0.05
     assert not any(j["failures"] for j in g90 + g100)

@@ -75,7 +75,8 @@ REQUIREMENTS: dict[str, str] = {
     "R3": "at 80–100 mph",
 }
 #: Limits that stop a pitch's speed rather than its aim.
-_SPEED_LIMITS = ("motor torque", "motor speed", "joint acceleration", "motor envelope")
+_SPEED_LIMITS = ("motor torque", "motor speed", "gearbox input speed", "joint speed", "joint acceleration",
+                 "motor envelope")
 
 # -- issue 10, the drives: the pitch rate the motors' heat allows, and the DC bus ---------------
 #: R4's threshold is the design's own ``[requirements] pitches_per_minute``

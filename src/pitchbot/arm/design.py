@@ -496,11 +496,31 @@ class Arm:
         """Upper position limits, shape (3,) [rad]."""
         return np.array([j.q_max for j in self.joints])
 
+    def _speed_bounds(self) -> list[dict[str, float]]:
+        """Each joint's speed bounds in joint terms [rad/s], keyed by the limit's name."""
+        out = []
+        for j, m in zip(self.joints, self.motors):
+            b = {"motor speed": m.speed_max / m.gear_ratio}
+            gb = m.drive_train.gearbox if m.drive_train is not None else None
+            if gb is not None:  # n1Max at the gearbox input: k_r·|q̇| ≤ n1Max
+                b["gearbox input speed"] = gb.speed_in_max / m.gear_ratio
+            if j.dq_max is not None:
+                b["joint speed"] = j.dq_max
+            out.append(b)
+        return out
+
     @property
     def dq_max(self) -> FloatArray:
-        """Joint speed limits min(joint dq_max, motor speed_max / k_r), shape (3,) [rad/s]."""
-        return np.array([min(m.speed_max / m.gear_ratio, math.inf if j.dq_max is None else j.dq_max)
-                         for j, m in zip(self.joints, self.motors)])
+        """Joint speed limits, shape (3,) [rad/s]: min(joint dq_max, motor speed_max / k_r, and a
+        catalogue gearbox's maximum input speed n1Max / k_r); :attr:`dq_max_limit` names which."""
+        return np.array([min(b.values()) for b in self._speed_bounds()])
+
+    @property
+    def dq_max_limit(self) -> tuple[str, str, str]:
+        """Which bound sets each joint's :attr:`dq_max`: "motor speed", "gearbox input speed" or
+        "joint speed" (the first of these on a tie)."""
+        names = [min(b, key=lambda k: b[k]) for b in self._speed_bounds()]
+        return (names[0], names[1], names[2])
 
     @property
     def ddq_max(self) -> FloatArray:

@@ -356,7 +356,11 @@ def voltage_usage(motor: Motor, drive: Drive, torque: Any, speed: Any, *, smooth
         I(T); 0 is the exact piecewise-linear :func:`current_of_torque`. The smooth ramp is
         never below the exact one and at most δ/2 above it, so the current is overestimated by
         at most (1/slope − 1/kt)·δ/2 (conservative) and underestimated by at most
-        (1/slope − 1/kt)·δ²/(4·T_knee) on the far side of zero torque.
+        (1/slope − 1/kt)·δ²/(4·T_knee) on the far side of zero torque. Where the datasheet's
+        peak torque per amp above the knee exceeds kt (slope > kt, e.g. the AM8074-0T's
+        355 N·m at 180 A against kt = 1.85 N·m/A), the smooth ramp would underestimate the
+        current near the knee; with ``smooth > 0`` such a motor is taken as linear, I = T/kt
+        above the knee too: more current than the datasheet's, never less (conservative).
     sqrt : callable
         Square root for the smooth ramp (``casadi.sqrt`` for symbols).
 
@@ -367,6 +371,8 @@ def voltage_usage(motor: Motor, drive: Drive, torque: Any, speed: Any, *, smooth
     """
     t_knee = motor.kt * motor.knee
     gain = 1.0 / _saturation_slope(motor) - 1.0 / motor.kt  # extra A per N·m above the knee
+    if smooth > 0.0:  # the optimiser's form: never less current than the exact one (docstring)
+        gain = max(gain, 0.0)
 
     def ramp(x: Any) -> Any:
         return (x + sqrt(x * x + smooth * smooth)) / 2.0

@@ -92,7 +92,8 @@ class PlanInfeasible(PlanError):
     Attributes
     ----------
     limit : str
-        Which limit fails ("motor torque", "motor speed", "joint position", ...).
+        Which limit fails ("motor torque", "motor speed", "gearbox input speed", "joint speed",
+        "joint position", ...).
     joint : int
         Which joint (1-based).
     required, available : float
@@ -795,6 +796,9 @@ _FIXES = {
                     "or a slower pitch",
     "motor speed": "less gear ratio (if the torque allows it), a faster motor, longer links (tip speed = "
                    "joint speed × reach), or a slower pitch",
+    "gearbox input speed": "less gear ratio (if the torque allows it), a gearbox with a higher maximum input "
+                           "speed n1Max, longer links, or a slower pitch",
+    "joint speed": "a higher joint speed limit (dq_max in the design file), longer links, or a slower pitch",
     "joint acceleration": "a higher acceleration limit, longer links, or a slower pitch",
     "joint position": "a wider joint range, or a slower pitch (shorter wind-up)",
 }
@@ -814,6 +818,8 @@ def _worst_violation(arm: Arm, q: FloatArray, dq: FloatArray, ddq: FloatArray, t
         ratio = np.max(value, axis=0) / limit
         j = int(np.argmax(ratio))
         if ratio[j] > 1.0 + 1e-9 and (worst is None or ratio[j] > worst[0]):
+            if name == "motor speed":  # the bound that sets dq_max: motor, gearbox input or joint
+                name = arm.dq_max_limit[j]
             fix = _FIXES[name]
             if name == "motor torque":
                 fix = (f"a gear ratio of about {arm.gear_ratio[j] * ratio[j]:.3g} instead of "
@@ -1116,8 +1122,9 @@ def plan(arm: Arm, *, batter: Batter, target: int | str | tuple[float, float], s
         speed_ratio = np.abs(release.dq) / np.asarray(arm.dq_max)
         if np.any(speed_ratio > 1.0 - options.margin):
             j = int(np.argmax(speed_ratio))
-            failure = ("motor speed", j + 1, float(abs(release.dq[j])), float((1.0 - options.margin) * arm.dq_max[j]),
-                       "rad/s at the joint (with the planning margin)", _FIXES["motor speed"])
+            failure = (arm.dq_max_limit[j], j + 1, float(abs(release.dq[j])),
+                       float((1.0 - options.margin) * arm.dq_max[j]), "rad/s at the joint (with the planning margin)",
+                       _FIXES[arm.dq_max_limit[j]])
             if speed_failure is None or speed_ratio[j] < speed_failure[0]:
                 speed_failure = (float(speed_ratio[j]), failure)
             continue
