@@ -165,10 +165,10 @@ def test_the_readme_drive_figures(plans):
     f100 = drive_figures(plans[(100, 5)].drive, plans[(100, 5)].duty)
     assert abs(f90["envelope_ratio"][1] - 0.90) < 0.01 and abs(f100["envelope_ratio"][1] - 0.90) < 0.01
     assert abs(f90["envelope_ratio"][2] - 0.90) < 0.01 and abs(f100["envelope_ratio"][2] - 0.90) < 0.01
-    assert abs(f90["bus_peak_power_w"] / 1e3 - 63.7) < 1.0 and abs(f100["bus_peak_power_w"] / 1e3 - 72.4) < 1.0
+    assert abs(f90["bus_peak_power_w"] / 1e3 - 64.0) < 1.0 and abs(f100["bus_peak_power_w"] / 1e3 - 72.4) < 1.0
     assert abs(f90["bus_regen_energy_j"] / 1e3 - 2.71) < 0.05 and abs(f100["bus_regen_energy_j"] / 1e3 - 3.38) < 0.05
     assert abs(f90["capacitor_f"] * 1e3 - 38.5) < 1.0 and abs(f100["capacitor_f"] * 1e3 - 48.0) < 1.0
-    assert abs(f90["brake_peak_power_w"] / 1e3 - 39.0) < 1.0 and abs(f100["brake_peak_power_w"] / 1e3 - 46.4) < 1.0
+    assert abs(f90["brake_peak_power_w"] / 1e3 - 39.7) < 1.0 and abs(f100["brake_peak_power_w"] / 1e3 - 46.4) < 1.0
     rate90, rate100 = f90["sustained_pitches_per_minute"], f100["sustained_pitches_per_minute"]
     assert abs(rate90 - 41) < 2 and abs(rate100 - 31) < 2
     assert f90["limiting_joint"] == f100["limiting_joint"] == 2

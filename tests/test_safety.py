@@ -189,20 +189,20 @@ def test_the_default_design_figures_docs_safety_md_quotes():
            for f, res in zip(faults, throw(_plan(), fault=faults))}
     k = round(0.2 / (r.t[1] - r.t[0]))
     ke = float(dyn.kinetic_energy(r.arm.dynamics_model(with_ball=False), r.q[k], r.dq[k]))
-    for kind, (lo, hi) in {"encoder": (778, 794), "sto": (665, 681), "supply_loss": (854, 870)}.items():
+    for kind, (lo, hi) in {"encoder": (862, 878), "sto": (744, 760), "supply_loss": (936, 952)}.items():
         assert lo <= got[kind].energy <= hi, (kind, got[kind].energy)
         assert got[kind].energy < ke
         assert not got[kind].ok  # over the 600 J rating
     # SS1 brakes on the drives: before joint 2's re-sizing no instant of the sweep reached a hard stop;
     # on the AM8074-0T + TP300 i = 7 design SS1 at 0.24 s and 0.26 s (the follow-through) puts joint 3
-    # on its lower stop, 405 J (over its 250 J rating) and 159 J: pinned as measured, ± 8 J
+    # on its lower stop, 423 J (over its 250 J rating) and 125 J: pinned as measured, ± 8 J
     faults = sa.sweep_faults(_plan(), step=0.02, kinds=("ss1",))
     hits = {round(f.t, 3): [i for i in res.impacts if "stop" in i.what]
             for f, res in zip(faults, throw(_plan(), fault=faults))}
     assert {t for t, i in hits.items() if i} == {0.24, 0.26}
     assert [i.what for i in hits[0.24]] == [i.what for i in hits[0.26]] == ["joint 3 lower stop"]
-    assert 397 <= hits[0.24][0].energy <= 413 and not hits[0.24][0].ok
-    assert 151 <= hits[0.26][0].energy <= 167 and hits[0.26][0].ok
+    assert 415 <= hits[0.24][0].energy <= 431 and not hits[0.24][0].ok
+    assert 117 <= hits[0.26][0].energy <= 133 and hits[0.26][0].ok
 
 
 def test_verify_carries_the_safety_verdict():
@@ -329,7 +329,7 @@ def test_stronger_brakes_and_the_worst_fault_docs_safety_md_quotes():
         assert r.trip == "undervoltage"
         got[scale] = {i.what: i for i in r.impacts if "stop" in i.what}
     one = got[1.0]["joint 2 lower stop"]
-    assert 153 <= one.energy <= 169 and one.ok and one.energy < ke  # the absorber took less than the arm had
+    assert 157 <= one.energy <= 173 and one.ok and one.energy < ke  # the absorber took less than the arm had
     assert got[2.0] == {} and got[3.0] == {}  # twice or three times the brakes: no hard stop reached
 
 

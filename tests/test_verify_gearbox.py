@@ -149,7 +149,7 @@ def test_the_readme_gearbox_figures():
     tilt90, tilt100 = g90[0]["margins"]["tilting_moment"], g100[0]["margins"]["tilting_moment"]
     assert abs(tilt90 - 1.76) < 0.05 and abs(tilt100 - 1.60) < 0.05
     t2b90, t2b100 = g90[1]["margins"]["acceleration_torque"], g100[1]["margins"]["acceleration_torque"]
-    assert abs(t2b90 - 2.07) < 0.05 and abs(t2b100 - 2.03) < 0.05
+    assert abs(t2b90 - 2.06) < 0.05 and abs(t2b100 - 2.03) < 0.05
     n90, n100 = g90[1]["margins"]["input_speed"], g100[1]["margins"]["input_speed"]
     assert abs(n90 - 1.66) < 0.05 and abs(n100 - 1.45) < 0.05
     assert not any(j["failures"] for j in g90 + g100)

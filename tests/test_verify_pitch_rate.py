@@ -71,14 +71,14 @@ def test_verify_judges_r4_against_the_design_file(matrices):
     d = default.drive_figures()
     assert d["pitches_per_minute_required"] == 2.0
     assert d["sustained_pitches_per_minute"] == pytest.approx(41, abs=2)
-    assert d["bus_peak_power_w"] == pytest.approx(63.7e3, abs=1e3)
+    assert d["bus_peak_power_w"] == pytest.approx(64.0e3, abs=1e3)
     assert default.to_dict()["drive"]["capacitor_f"] == pytest.approx(38.5e-3, abs=1e-3)
 
 
 def test_reports_show_the_drive_figures(matrices):
     p = plan(ARM, batter=BATTER, target=5, speed_mph=90)
     text = plan_report(p, ARM)
-    assert "bus at 565 V: peak 63.7 kW" in text and "sustained pitch rate: 41 pitches/min (joint 2" in text
+    assert "bus at 565 V: peak 64.0 kW" in text and "sustained pitch rate: 41 pitches/min (joint 2" in text
     assert "capacitor bank of 39 mF" in text
     page = verification_html(matrices[0], drive_plan=p)
     assert "Drives and DC bus" in page and 'alt="operating points"' in page and "R4" in page

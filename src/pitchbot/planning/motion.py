@@ -30,7 +30,6 @@ that keeps the motion smooth. This is the formulation of e.g. the throwing-robot
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, cast
 
@@ -43,9 +42,6 @@ FloatArray = NDArray[np.float64]
 #: knee torque (:func:`pitchbot.arm.drives.voltage_usage`): the planned current is at most
 #: 1 % of the knee torque's worth of current high (conservative), and the NLP stays smooth.
 ENVELOPE_SMOOTHING = 0.02
-#: ε of the envelope row √(usage + ε) ≤ √(1 + ε) (exactly usage ≤ 1): keeps its derivative finite
-#: where the voltage vector passes through zero (no torque at standstill).
-ENVELOPE_ROW_EPS = 1e-4
 
 
 @dataclass(frozen=True)
@@ -205,14 +201,11 @@ class ThrowOCP:
                 for j, train in envelope:
                     # the voltage limit at this motor speed for the torque scaled by the margin
                     t_m = tau[j] / (arm.gear_ratio[j] * arm.efficiency[j] * (1.0 - margin))
-                    usage = drives.voltage_usage(train.motor, train.drive, t_m, arm.gear_ratio[j] * dq[j],
-                                                 smooth=ENVELOPE_SMOOTHING * train.motor.kt * train.motor.knee,
-                                                 sqrt=ca.sqrt)
-                    # |v|/V_max rather than its square: the same set (√ is monotone), but a row that
-                    # grows like the torque, as the rectangle's does, rather than like its square
-                    g.append(ca.sqrt(usage + ENVELOPE_ROW_EPS))
+                    g.append(drives.voltage_usage(train.motor, train.drive, t_m, arm.gear_ratio[j] * dq[j],
+                                                  smooth=ENVELOPE_SMOOTHING * train.motor.kt * train.motor.knee,
+                                                  sqrt=ca.sqrt))
                     lbg.append(-ca.inf)
-                    ubg.append(math.sqrt(1.0 + ENVELOPE_ROW_EPS))
+                    ubg.append(1.0)
                 weight = 0.5 if kk in (first, first + n) else 1.0  # trapezoid
                 effort += weight * (T[phase] / n) * ca.sumsqr(r)
         # the elbow and the tip stay ground_clearance above the mound surface under the base
