@@ -183,3 +183,32 @@ def test_denver_pitch_breaks_less():
     assert den["plate_speed"] > sea["plate_speed"]
     ratio = Environment.park("coors_field").air_density / Environment.park("sea_level").air_density
     assert den["movement_z_release"] / sea["movement_z_release"] == pytest.approx(ratio, rel=0.03)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="the compiled right-hand side needs numba")
+def test_compiled_one_pitch_rhs_is_the_numpy_one(monkeypatch):
+    # fly()'s DOP853 runs on the batch kernel's compiled Nathan acceleration; the reference is the same
+    # DOP853 on the NumPy right-hand side (flight_kernels.acceleration, an independent implementation):
+    # same equations, so rounding apart (stated tolerance 1e-6 in at the plate, 1e-12 relative per step)
+    from pitchbot.ball import flight_kernels as fk
+    from pitchbot.ball.flight import flight_params
+
+    ball = Ball(Ball.default().mass, Ball.default().circumference, NathanAero(cd0=0.33, tau_spin=30.0), name="decay")
+    env = Environment(wind=(2.0, -3.0, 0.5), name="windy")
+    p0, v0, w = _pitches(6, seed=3)
+    prm = flight_params(ball, env)
+    for i in range(6):
+        rhs = fk.nathan_rhs_compiled(w[i], prm)
+        assert rhs is not None
+        s = np.r_[p0[i], v0[i]]
+        np.testing.assert_allclose(rhs(0.2, s), np.r_[v0[i], fk.acceleration(0.2, v0[i], w[i], prm)], rtol=1e-12)
+    fast = [fly(p0[i], v0[i], w[i], ball=ball, env=env) for i in range(6)]
+    monkeypatch.setattr(fk, "nathan_rhs_compiled", lambda omega, prm: None)  # the NumPy right-hand side
+    for i, f in enumerate(fast):
+        ref = fly(p0[i], v0[i], w[i], ball=ball, env=env)
+        assert abs(f.plate_x - ref.plate_x) < 1e-6 * IN and abs(f.plate_z - ref.plate_z) < 1e-6 * IN
+        assert f.flight_time == pytest.approx(ref.flight_time, abs=1e-12)
+    monkeypatch.undo()
+    # a model the compiled path does not implement keeps the NumPy right-hand side
+    lab = Ball(Ball.default().mass, Ball.default().circumference, LabAero(), name="lab")
+    assert fk.nathan_rhs_compiled(w[0], flight_params(lab, env)) is None

@@ -217,3 +217,40 @@ def test_the_plant_does_not_deliver_a_torque_the_voltage_cannot():
     assert abs(s["release_speed_error_mph"]) > 0.05  # and the pitch suffers for it
     # the default 565 V bus delivers the plan: no voltage saturation
     assert th.throw(plan, **PERFECT).summary()["voltage_saturation_ms"] == [0.0, 0.0, 0.0]
+
+
+def test_a_repeated_throw_reuses_the_plans_work_and_equals_a_fresh_one():
+    # the reference and the release plan are cached per plan (th.per_plan): the cached throw must equal
+    # one computed from scratch on an equal but distinct plan object (identity: same inputs, same arithmetic)
+    import copy
+
+    p = _plan()
+    first = th.throw(p)
+    first.q_desired[:] = 0.0  # the result holds copies: changing it cannot reach the cache
+    again = th.throw(p)
+    fresh = th.throw(copy.deepcopy(p))
+    for r in (again, fresh):
+        assert r.flight.plate_x == first.flight.plate_x and r.flight.plate_z == first.flight.plate_z
+    np.testing.assert_array_equal(again.q_desired, fresh.q_desired)
+    np.testing.assert_array_equal(again.q, fresh.q)
+    ref = th.reference_trajectory(p.arm, p, 1.0 / th.ControllerConfig().rate_hz, th.PlantConfig().settle,
+                                  lead=1.5 / th.ControllerConfig().rate_hz)
+    np.testing.assert_array_equal(again.q_desired, ref.q)
+    rp = th.release_plan(p, th.ReleaseConfig(), ball=p.ball, env=p.env)
+    cached = th.cached_release_plan(p, th.ReleaseConfig(), ball=p.ball, env=p.env)
+    assert cached is th.cached_release_plan(p, th.ReleaseConfig(), ball=p.ball, env=p.env)
+    np.testing.assert_array_equal(cached.plate_jacobian, rp.plate_jacobian)
+    assert cached.compensate == rp.compensate
+
+
+def test_per_plan_computes_once_and_skips_unhashable_keys():
+    # the cache's contract: one call of make per (plan, key); an unhashable key is never cached
+    calls = []
+
+    def make():
+        calls.append(1)
+        return len(calls)
+
+    p = _plan()
+    assert th.per_plan(p, ("test-key", 1), make) == th.per_plan(p, ("test-key", 1), make) == 1
+    assert th.per_plan(p, ("test-key", [1]), make) == 2 and th.per_plan(p, ("test-key", [1]), make) == 3

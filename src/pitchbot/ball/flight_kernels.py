@@ -118,6 +118,7 @@ def integrate(p0: ArrayLike, v0: ArrayLike, omega: ArrayLike, prm: FlightParams,
 
     omega = np.asarray(omega, dtype=float)
     r = float(prm.radius)
+    compiled = nathan_rhs_compiled(omega, prm)
 
     def rhs(t: float, s: Array) -> Array:
         return np.concatenate([s[3:], acceleration(t, s[3:], omega, prm)])
@@ -140,7 +141,7 @@ def integrate(p0: ArrayLike, v0: ArrayLike, omega: ArrayLike, prm: FlightParams,
     reversal.direction = 1  # type: ignore[attr-defined]
 
     s0 = np.concatenate([np.asarray(p0, dtype=float), np.asarray(v0, dtype=float)])
-    return solve_ivp(rhs, (0.0, t_max), s0, method="DOP853", rtol=rtol, atol=atol, dense_output=True,
+    return solve_ivp(rhs if compiled is None else compiled, (0.0, t_max), s0, method="DOP853", rtol=rtol, atol=atol, dense_output=True,
                      events=[*events, ground, reversal])
 
 
@@ -377,6 +378,17 @@ def _nathan_batch_py(p0, v0, w, k, r, cd0, cds, cla, clb, clc, tau, wind, g, pla
         status[i] = st
 
 
+def _nathan_rhs_py(t, s, w, c):  # pragma: no cover - compiled by numba
+    # ds/dt of one pitch (state s (6,), spin w (3,), the kernel's constants c (12,)): the batch kernel's
+    # _nathan_acc, bound by _compiled_kernel()
+    ax, ay, az = _nathan_acc(s[3], s[4], s[5], w[0], w[1], w[2], t,
+                             (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]))
+    out = np.empty(6)
+    out[0], out[1], out[2], out[3], out[4], out[5] = s[3], s[4], s[5], ax, ay, az
+    return out
+
+
+_RHS: Any = None  # the compiled one-pitch right-hand side, built with _KERNEL
 _KERNEL: Any = None  # the compiled batch kernel, built on first use (importing numba costs ~0.15 s)
 # the compiled helpers the kernel calls by global name, bound by _compiled_kernel()
 _nathan_acc: Any = None
@@ -394,7 +406,7 @@ def numba_available() -> bool:
 
 def _compiled_kernel() -> Any:
     """Compile (once; cached on disk by Numba) the Nathan-model batch kernel."""
-    global _KERNEL, _nathan_acc, _hroot, _h, _prange
+    global _KERNEL, _RHS, _nathan_acc, _hroot, _h, _prange
     if _KERNEL is None:
         import numba
 
@@ -402,8 +414,31 @@ def _compiled_kernel() -> Any:
         _hroot = numba.njit(cache=True)(_hroot_py)
         _h = numba.njit(cache=True)(_h_py)
         _prange = numba.prange
+        _RHS = numba.njit(cache=True)(_nathan_rhs_py)
         _KERNEL = numba.njit(cache=True, parallel=True)(_nathan_batch_py)
     return _KERNEL
+
+
+def nathan_rhs_compiled(omega: Array, prm: FlightParams) -> Any:
+    """The right-hand side ``f(t, s) -> ds/dt`` (s = (p, v), shape (6,)) of one pitch with spin ``omega`` (3,),
+    compiled (Numba), for :func:`integrate`: the batch kernel's own Nathan acceleration, the same
+    equations as :func:`acceleration` (they agree to rounding, tests/test_flight_kernels.py). None
+    when Numba is missing or the model is not exactly :class:`~pitchbot.ball.aero.NathanAero` (the
+    NumPy right-hand side is used then)."""
+    from pitchbot.ball.aero import NathanAero
+
+    if type(prm.model) is not NathanAero or not numba_available():
+        return None
+    m = prm.model
+    wind = np.broadcast_to(np.asarray(prm.wind, dtype=float), (3,))
+    c = np.array([prm.k, prm.radius, m.cd0, m.cd_spin, m.cl_a, m.cl_b, m.cl_c, m.tau_spin, *wind, prm.g], dtype=float)
+    w = np.ascontiguousarray(omega, dtype=float)
+    _compiled_kernel()
+    f = _RHS
+
+    def rhs(t: float, s: Array) -> Array:
+        return f(float(t), s, w, c)  # type: ignore[no-any-return]
+    return rhs
 
 
 def rk4_batch_nathan_compiled(p0: Array, v0: Array, omega: Array, prm: FlightParams, *,

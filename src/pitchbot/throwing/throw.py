@@ -29,9 +29,10 @@ The configurations live in :mod:`pitchbot.throwing.configs`, the results in
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+import weakref
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, overload
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -61,6 +62,7 @@ if TYPE_CHECKING:
     from pitchbot.planning.planner import Plan
 
 FloatArray = NDArray[np.float64]
+_T = TypeVar("_T")
 
 __all__ = [
     "BatchThrowResult",
@@ -105,6 +107,28 @@ class _Setup:
     link_ref: core.Reference  # the plan at the control samples (the links' reference)
 
 
+#: Per-plan results that depend only on the plan and hashable configuration (the reference at the
+#: control samples, the release plan with its 12 sensitivity flights): keyed by ``id(plan)``, each
+#: entry dropped when its plan is garbage-collected. A plan is frozen, so these never go stale.
+_PLAN_CACHE: dict[int, dict[Hashable, Any]] = {}
+
+
+def per_plan(plan: Plan, key: Hashable, make: Callable[[], _T]) -> _T:
+    """``make()`` computed once per ``plan`` and ``key`` (a repeated :func:`throw` of one plan
+    skips the work); computed afresh, uncached, when ``key`` is not hashable."""
+    try:
+        hash(key)
+    except TypeError:
+        return make()
+    entry = _PLAN_CACHE.get(id(plan))
+    if entry is None:
+        entry = _PLAN_CACHE[id(plan)] = {}
+        weakref.finalize(plan, _PLAN_CACHE.pop, id(plan), None)
+    if key not in entry:
+        entry[key] = make()
+    return entry[key]  # type: ignore[no-any-return]
+
+
 def _setup(plan: Plan, controller: ControllerConfig | None, sensors: SensorConfig | None,
            release: ReleaseConfig | None, plant: PlantConfig | None, rng: np.random.Generator | int | None,
            batter: Batter | None, ball: Ball | None, env: Environment | None) -> _Setup:
@@ -115,9 +139,12 @@ def _setup(plan: Plan, controller: ControllerConfig | None, sensors: SensorConfi
     arm = plan.arm
     ctrl = control_law(arm, controller)
     lead = (ctrl.delay + 0.5) * ctrl.period
-    link_ref = reference_trajectory(arm, plan, ctrl.period, plant.settle, lead=lead)
+    link_ref = per_plan(plan, ("reference", ctrl.period, plant.settle, lead, None),
+                        lambda: reference_trajectory(arm, plan, ctrl.period, plant.settle, lead=lead))
     k = windup_stiffness(arm, controller)
-    ref = link_ref if k is None else reference_trajectory(arm, plan, ctrl.period, plant.settle, lead=lead, windup=k)
+    ref = link_ref if k is None else per_plan(
+        plan, ("reference", ctrl.period, plant.settle, lead, tuple(k.tolist())),
+        lambda: reference_trajectory(arm, plan, ctrl.period, plant.settle, lead=lead, windup=k))
     return _Setup(controller=controller, sensors=sensors or SensorConfig(), release=release or ReleaseConfig(),
                   plant=plant, rng=_rng(rng), arm=arm, plant_arm=physical_arm(plan, plant), batter=batter if batter is not None else plan.batter,
                   ball=ball if ball is not None else plan.ball, env=env if env is not None else plan.env,
@@ -412,6 +439,11 @@ def release_plan(plan: Plan, cfg: ReleaseConfig, *, ball: Ball | None = None, en
                        plate_jacobian=jac, plate_rate=rate)
 
 
+def cached_release_plan(plan: Plan, cfg: ReleaseConfig, *, ball: Ball, env: Environment) -> ReleasePlan:
+    """:func:`release_plan`, computed once per plan, release configuration, ball and air (:func:`per_plan`)."""
+    return per_plan(plan, ("release_plan", cfg, ball, env), lambda: release_plan(plan, cfg, ball=ball, env=env))
+
+
 def release_trigger(plan: Plan, cfg: ReleaseConfig, rp: ReleasePlan, ref: core.Reference, ctrl: core.ControlLaw,
                     delay: FloatArray) -> core.Trigger:
     """The trigger of ``cfg.trigger`` for ``plan`` (:class:`pitchbot.throwing.sim.Trigger`)."""
@@ -623,7 +655,7 @@ def throw(plan: Plan, *, controller: ControllerConfig | None = None, sensors: Se
     arm, ctrl, ref, gen = su.arm, su.ctrl, su.ref, su.rng
     factors = plant_factors(su.plant, 1, None)  # the plant's true parameters (fixed, not drawn: rng None)
     drive = plant_drive(su.plant_arm, su.plant, factors)
-    rp = release_plan(plan, su.release, ball=su.ball, env=su.env)
+    rp = cached_release_plan(plan, su.release, ball=su.ball, env=su.env)
     if _aims_at_model(arm, su.release):
         rp = _aim(su, plan, rp)
     delay = np.maximum(rp.mechanism.draw_dead_time(gen, 1) + rp.separation_extra + su.release.latency_bias, 0.0)
@@ -651,8 +683,8 @@ def throw(plan: Plan, *, controller: ControllerConfig | None = None, sensors: Se
     rel_ = SimulatedRelease(t=t_sep, t_command=t_cmd, q=q_rel, dq=dq_rel, position=p, velocity=v_ball, spin=w)
     contacts = check_contacts(su.plant_arm, s.t, rec["q"][:, 0])
     result = ThrowResult(
-        plan=plan, arm=arm, batter=su.batter, t=s.t, q=rec["q"][:, 0], dq=rec["dq"][:, 0], q_desired=su.link_ref.q,
-        dq_desired=su.link_ref.dq, q_measured=rec["q_meas"][:, 0], dq_estimated=rec["dq_est"][:, 0],
+        plan=plan, arm=arm, batter=su.batter, t=s.t, q=rec["q"][:, 0], dq=rec["dq"][:, 0], q_desired=su.link_ref.q.copy(),
+        dq_desired=su.link_ref.dq.copy(), q_measured=rec["q_meas"][:, 0], dq_estimated=rec["dq_est"][:, 0],
         tau_command=rec["u"][:, 0], tau_motor=rec["tau_ref"][:, 0], tau_applied=rec["tau_joint"][:, 0],
         release=rel_, flight=flight, violations=_violations(arm, s, 0, ctrl.period) + contacts.messages(),
         configs={"controller": su.controller, "sensors": su.sensors, "release": su.release, "plant": su.plant},
@@ -720,7 +752,7 @@ def throw_batch(plan: Plan, n: int, *, controller: ControllerConfig | None = Non
     arm, ctrl, ref, gen = su.arm, su.ctrl, su.ref, su.rng
     sens = sensor_model(arm, su.sensors, ctrl.period)
     factors = plant_factors(su.plant, n, gen if perturb else None)
-    rp = release_plan(plan, su.release, ball=su.ball, env=su.env)
+    rp = cached_release_plan(plan, su.release, ball=su.ball, env=su.env)
     if _aims_at_model(arm, su.release):
         rp = _aim(su, plan, rp)
     latency = np.maximum(rp.mechanism.draw_dead_time(gen, n) + rp.separation_extra + su.release.latency_bias, 0.0)
