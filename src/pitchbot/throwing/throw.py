@@ -137,7 +137,7 @@ def _setup(plan: Plan, controller: ControllerConfig | None, sensors: SensorConfi
     controller = controller or ControllerConfig()
     plant = plant or PlantConfig()
     arm = plan.arm
-    ctrl = control_law(arm, controller)
+    ctrl = per_plan(plan, ("control_law", controller), lambda: control_law(arm, controller))
     lead = (ctrl.delay + 0.5) * ctrl.period
     link_ref = per_plan(plan, ("reference", ctrl.period, plant.settle, lead, None),
                         lambda: reference_trajectory(arm, plan, ctrl.period, plant.settle, lead=lead))
@@ -276,6 +276,8 @@ def joint_bandwidths(arm: Arm, cfg: ControllerConfig) -> FloatArray:
 
 
 def control_law(arm: Arm, cfg: ControllerConfig) -> core.ControlLaw:
+    """The controller ``cfg`` for the design ``arm`` (:class:`pitchbot.throwing.sim.ControlLaw`): per-joint
+    gains (:func:`joint_bandwidths`), the nominal models (prepared), the notch if any."""
     w_n = 2.0 * math.pi * joint_bandwidths(arm, cfg)
     kp, kd = w_n * w_n, 2.0 * cfg.damping * w_n  # ControllerConfig.gains, per joint
     notch = None
@@ -289,8 +291,9 @@ def control_law(arm: Arm, cfg: ControllerConfig) -> core.ControlLaw:
                              "joint's [compliance] figures")
         k, j_m, _ = gearbox_inertias(arm)
         notch = np.stack([k, j_m, np.full(3, float(quality))], axis=1)
-    return core.ControlLaw(law=cfg.law, kp=kp, kd=kd,
-                           nominal_held=arm.params(with_ball=True), nominal_free=arm.params(with_ball=False),
+    # the nominal models prepared here, once, not on every simulate() of this law
+    return core.ControlLaw(law=cfg.law, kp=kp, kd=kd, nominal_held=dyn.prepare(arm.params(with_ball=True)),
+                           nominal_free=dyn.prepare(arm.params(with_ball=False)),
                            gear_ratio=arm.gear_ratio, efficiency=arm.efficiency, period=1.0 / cfg.rate_hz,
                            delay=cfg.delay_samples, notch=notch)
 
@@ -654,7 +657,7 @@ def throw(plan: Plan, *, controller: ControllerConfig | None = None, sensors: Se
     su = _setup(plan, controller, sensors, release, plant, rng, batter, ball, env)
     arm, ctrl, ref, gen = su.arm, su.ctrl, su.ref, su.rng
     factors = plant_factors(su.plant, 1, None)  # the plant's true parameters (fixed, not drawn: rng None)
-    drive = plant_drive(su.plant_arm, su.plant, factors)
+    drive = per_plan(plan, ("plant_drive", su.plant), lambda: plant_drive(su.plant_arm, su.plant, factors))
     rp = cached_release_plan(plan, su.release, ball=su.ball, env=su.env)
     if _aims_at_model(arm, su.release):
         rp = _aim(su, plan, rp)
