@@ -20,6 +20,7 @@ imperfections, the controller's gearbox notch; issue 11's target is 1,000 throws
 from __future__ import annotations
 
 import argparse
+import copy
 import sys
 import time
 from pathlib import Path
@@ -62,8 +63,12 @@ def main(argv: list[str] | None = None) -> None:
         return cf.inverse_dynamics_one(model.lumped, q, dq, ddq, model.viscous, model.coulomb)
 
     torque = kernel_torque if dyn.HAVE_NUMBA else None
+    # throw() caches per-plan work (the reference, the release plan and its 12 flights: th.per_plan); a
+    # plan not thrown before pays it: a fresh copy of the plan each round
+    fresh = iter([copy.deepcopy(p) for _ in range(n_rounds)])
     contenders = {
         "throw": lambda: th.throw(p, **cfg),
+        "throw_new_plan": lambda: th.throw(next(fresh), **cfg),
         "loop": lambda: sim.simulate(drive, ctrl, sens, ref, ref.q[:1], ref.dq[:1], ts,
                                      substeps=cfg["plant"].substeps, dq_limit=arm.dq_max),
         "mujoco": lambda: mjcf.closed_loop(result, torque=torque)}
@@ -73,7 +78,8 @@ def main(argv: list[str] | None = None) -> None:
     dq_max = float(np.max(np.abs(q_mj - result.q)))
     print(f"one closed-loop throw, {len(ref.q)} control samples at {1 / ctrl.period:.0f} Hz, "
           f"{cfg['plant'].substeps} RK4 step(s) each; median of {n_rounds} alternated rounds:")
-    print(f"  pitchbot throw() total   {t['throw'] * 1e3:8.2f} ms  (reference, loop, flight, summary inputs)")
+    print(f"  pitchbot throw() total   {t['throw'] * 1e3:8.2f} ms  (a plan thrown before: loop, flight, contacts)")
+    print(f"  pitchbot throw(), new plan {t['throw_new_plan'] * 1e3:6.2f} ms  (its first throw: per-plan work not cached)")
     print(f"  pitchbot compiled loop   {t['loop'] * 1e3:8.2f} ms")
     print(f"  MuJoCo from Python       {t['mujoco'] * 1e3:8.2f} ms  (controller: "
           f"{'raw compiled kernel' if torque else 'dynamics.inverse_dynamics'})")
@@ -101,7 +107,9 @@ def main(argv: list[str] | None = None) -> None:
           f"plate_z σ {sc['plate_z_error_in_std']:.2f} in")
 
     rows = [Row("throw", "ms", t["throw"] * 1e3, target=TARGETS["throw"], met=t["throw"] < 5e-3,
-                note="whole throw(): reference, compiled loop, flight"),
+                note="whole throw() of a plan thrown before: compiled loop, flight, contacts"),
+            Row("throw_new_plan", "ms", t["throw_new_plan"] * 1e3,
+                note="first throw() of a plan: the per-plan reference and release plan computed, not cached"),
             Row("throw_vs_mujoco", "ms", t["throw"] * 1e3, t["mujoco"] * 1e3, t["mujoco"] / t["throw"],
                 TARGETS["throw_vs_mujoco"], t["throw"] < t["mujoco"], "whole throw() against the MuJoCo loop"),
             Row("throw_loop_vs_mujoco", "ms", t["loop"] * 1e3, t["mujoco"] * 1e3, t["mujoco"] / t["loop"],

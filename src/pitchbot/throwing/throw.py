@@ -334,6 +334,13 @@ def plant_drive(arm: Arm, cfg: PlantConfig, factors: dict[str, FloatArray], *, j
     return compliant_drive(arm, cfg, drive) if is_compliant(arm, cfg) else drive
 
 
+def _prepared(drive: core.Drive) -> core.Drive:
+    """``drive`` with its true models prepared (:func:`pitchbot.arm.dynamics.prepare`) once, for repeated simulations."""
+    from dataclasses import replace
+
+    return replace(drive, held=dyn.prepare(drive.held), free=dyn.prepare(drive.free))
+
+
 def gearbox_inertias(arm: Arm) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Per joint (3,) the design's gearbox stiffness k [N·m/rad], motor inertia J_m = k_r²·I_m and the
     link's own inertia J_l = B_l,jj (no rotors) at the release pose, ball in the hand [kg·m²]: the
@@ -657,7 +664,7 @@ def throw(plan: Plan, *, controller: ControllerConfig | None = None, sensors: Se
     su = _setup(plan, controller, sensors, release, plant, rng, batter, ball, env)
     arm, ctrl, ref, gen = su.arm, su.ctrl, su.ref, su.rng
     factors = plant_factors(su.plant, 1, None)  # the plant's true parameters (fixed, not drawn: rng None)
-    drive = per_plan(plan, ("plant_drive", su.plant), lambda: plant_drive(su.plant_arm, su.plant, factors))
+    drive = per_plan(plan, ("plant_drive", su.plant), lambda: _prepared(plant_drive(su.plant_arm, su.plant, factors)))
     rp = cached_release_plan(plan, su.release, ball=su.ball, env=su.env)
     if _aims_at_model(arm, su.release):
         rp = _aim(su, plan, rp)
