@@ -11,7 +11,9 @@ Two paths, held against each other in the tests:
 
 - :func:`integrate` — one pitch, SciPy's DOP853 (8th order, dense output of order 7)
   with terminal and non-terminal events located by root-finding on the dense output
-  (``scipy.integrate.solve_ivp``). The reference path.
+  (``scipy.integrate.solve_ivp``). The reference path. For :class:`~pitchbot.ball.aero.NathanAero`
+  its right-hand side is the batch kernel's compiled acceleration (:func:`nathan_rhs_compiled`)
+  when Numba is installed: the same equations as :func:`acceleration`, equal to rounding.
 - :func:`rk4_batch` — N pitches at once, classical fixed-step RK4 vectorised over the
   batch, plane crossings located inside the last step by cubic Hermite interpolation of
   the position (from p and v at both ends of the step, error O(h⁴)) solved by Newton's
@@ -42,6 +44,7 @@ __all__ = [
     "FlightParams",
     "acceleration",
     "integrate",
+    "nathan_rhs_compiled",
     "rk4_batch",
 ]
 
@@ -422,7 +425,7 @@ def _compiled_kernel() -> Any:
 def nathan_rhs_compiled(omega: Array, prm: FlightParams) -> Any:
     """The right-hand side ``f(t, s) -> ds/dt`` (s = (p, v), shape (6,)) of one pitch with spin ``omega`` (3,),
     compiled (Numba), for :func:`integrate`: the batch kernel's own Nathan acceleration, the same
-    equations as :func:`acceleration` (they agree to rounding, tests/test_flight_kernels.py). None
+    equations as :func:`acceleration` (they agree to rounding, tests/test_flight.py). None
     when Numba is missing or the model is not exactly :class:`~pitchbot.ball.aero.NathanAero` (the
     NumPy right-hand side is used then)."""
     from pitchbot.ball.aero import NathanAero
