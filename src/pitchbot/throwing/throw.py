@@ -130,15 +130,17 @@ def _design_compliant(arm: Arm) -> bool:
 
 
 def windup_stiffness(arm: Arm, cfg: ControllerConfig) -> FloatArray | None:
-    """The gearbox stiffness k (3,) [N·m/rad] the wind-up feed-forward uses (``ControllerConfig.windup``),
-    or None when it is off (always off without the design's ``[compliance]`` figures)."""
+    """The joint stiffness k (3,) [N·m/rad] the wind-up feed-forward uses (``ControllerConfig.windup``):
+    the gearbox's, in series with its link's bending hinge when the design's ``link_modes`` is on
+    (:meth:`pitchbot.arm.compliance.Compliance.joint_stiffness`); None when it is off (always off
+    without the design's ``[compliance]`` figures)."""
     on = _design_compliant(arm) if cfg.windup == "design" else bool(cfg.windup)
     if not on:
         return None
     if arm.compliance is None or arm.compliance.missing:
         raise ThrowError("ControllerConfig(windup=True) feeds forward the gearboxes' wind-up: the design needs "
                          "every joint's [compliance] figures")
-    return np.asarray(arm.compliance.stiffness, dtype=float)
+    return arm.compliance.joint_stiffness()
 
 
 def physical_arm(plan: Plan, plant: PlantConfig) -> Arm:
@@ -305,14 +307,17 @@ def plant_drive(arm: Arm, cfg: PlantConfig, factors: dict[str, FloatArray], *, j
 
 
 def gearbox_inertias(arm: Arm) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Per joint (3,) the design's gearbox stiffness k [N·m/rad], motor inertia J_m = k_r²·I_m and the
+    """Per joint (3,) the design's joint stiffness k [N·m/rad], motor inertia J_m = k_r²·I_m and the
     link's own inertia J_l = B_l,jj (no rotors) at the release pose, ball in the hand [kg·m²]: the
-    two-inertia model of each joint (:mod:`pitchbot.arm.compliance`)."""
+    two-inertia model of each joint (:mod:`pitchbot.arm.compliance`) the crossover cap and the notch
+    are set on. k is the gearbox's, in series with its link's bending hinge when the design's
+    ``link_modes`` is on (:meth:`pitchbot.arm.compliance.Compliance.joint_stiffness`): with the tubes'
+    modes the joint's lowest mode is the series one (docs/throw.md, "How stiff the tubes must be")."""
     assert arm.compliance is not None
     nominal = arm.params(with_ball=True)
     j_m = nominal.gear_ratio ** 2 * nominal.rotor_inertia
     j_l = np.diagonal(dyn.mass_matrix(link_model(nominal), np.asarray(arm.release_q, dtype=float)))
-    return np.asarray(arm.compliance.stiffness, dtype=float), np.asarray(j_m, dtype=float), np.asarray(j_l, dtype=float)
+    return arm.compliance.joint_stiffness(), np.asarray(j_m, dtype=float), np.asarray(j_l, dtype=float)
 
 
 def is_compliant(arm: Arm, cfg: PlantConfig) -> bool:
