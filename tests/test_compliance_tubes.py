@@ -50,7 +50,7 @@ def test_with_the_links_modes_on_the_controller_is_set_on_the_series_joint():
     # with the design's link_modes off (the shipped setting) the controller keeps the gearboxes' stiffness
     np.testing.assert_array_equal(th.gearbox_inertias(stiff)[0], np.asarray(c.stiffness))
     np.testing.assert_array_equal(th.windup_stiffness(stiff, th.ControllerConfig()), np.asarray(c.stiffness))
-    # the tubes are the soft springs: the series joint is 8-12 % of the gearbox at joints 2 and 3
+    # the tubes are the soft springs: the series joint is 8 % (joint 2) and 16 % (joint 3) of the gearbox
     assert np.all(np.asarray(k_s) < 0.2 * np.asarray(c.stiffness[1:]))
 
 
