@@ -382,24 +382,25 @@ def _fe_cantilever(ei: float, length: float, beam_mass: float, tip_mass: float, 
 
 def test_the_design_gives_links_2_and_3_tubes_and_their_hinges_are_3ei_over_l():
     c = ARM.compliance
-    # the shipped design gives the tubes but keeps their modes off (today's controller does not hold them)
-    assert not c.link_modes and c.tubes[0] is None and c.hinge[0] == math.inf  # the turret does not bend
-    # by hand: the file's 80 × 2 mm and 50 × 1.5 mm tubes, E = 127 GPa (Goodwinds' carbon-tube sheet),
+    # the shipped design bends its M55 tubes (the standard-modulus tube does not hold the throw: test_compliance_tubes)
+    assert c.link_modes and c.tubes[0] is None and c.hinge[0] == math.inf  # the turret does not bend
+    # by hand: the file's 80 × 2 mm and 50 × 1.5 mm tubes, E = 300 GPa (M55 unidirectional, A Composites' sheet),
     # I = π/64·(D⁴ − d⁴), k_h = 3EI/L over the DH lengths a2 = 0.65 m, a3 = 0.75 m
     i2 = math.pi / 64 * (0.08 ** 4 - 0.076 ** 4)
     i3 = math.pi / 64 * (0.05 ** 4 - 0.047 ** 4)
-    assert c.hinge[1] == pytest.approx(3 * 127e9 * i2 / 0.65, rel=1e-12)
-    assert c.hinge[2] == pytest.approx(3 * 127e9 * i3 / 0.75, rel=1e-12)
-    assert "ESTIMATE" in c.tubes[1].source and "Goodwinds" in c.tubes[2].source
+    assert c.hinge[1] == pytest.approx(3 * 300e9 * i2 / 0.65, rel=1e-12)
+    assert c.hinge[2] == pytest.approx(3 * 300e9 * i3 / 0.75, rel=1e-12)
+    assert "ESTIMATE" in c.tubes[1].source and "M55" in c.tubes[2].source
     # springs in series through a massless node: 1/k = 1/k_g + 1/k_h
     k = c.joint_stiffness(True)
     np.testing.assert_allclose(1 / k[1:], 1 / np.array(c.stiffness[1:]) + 1 / np.array(c.hinge[1:]), rtol=1e-12)
     assert k[0] == c.stiffness[0]
     np.testing.assert_array_equal(c.joint_stiffness(False), c.stiffness)
-    # the clamped links (motors held) ring at √(k/J_l): 27–29 Hz, the issue's "roughly 27–55 Hz"
+    # the clamped links (motors held) ring at √(k/J_l): measured 41.2 and 39.6 Hz, inside the issue's "roughly
+    # 27–55 Hz" (the standard-modulus tube gave 27–29 Hz)
     _, _, j_l = th.gearbox_inertias(ARM)
     f = np.sqrt(k[1:] / j_l[1:]) / (2 * math.pi)
-    assert np.all((f > 25) & (f < 35))
+    assert np.all((f > 35) & (f < 45))
 
 
 @pytest.mark.parametrize("tip_mass", [1e4, 4.0, 0.0])
@@ -430,16 +431,16 @@ def test_tube_tables_are_checked_with_clear_errors():
     with pytest.raises(ConfigError, match=r"compliance\.link\.2\.wall.*more than half"):
         Arm.from_toml_string(text.replace("wall = 0.002", "wall = 0.05"))
     with pytest.raises(ConfigError, match=r"compliance\.link\.3\.modulus"):
-        head, tail = text.rsplit("modulus = 127000000000.0", 1)  # link 3's, the last
+        head, tail = text.rsplit("modulus = 300000000000.0", 1)  # link 3's, the last
         Arm.from_toml_string(head + "modulus = -1.0" + tail)
     with pytest.raises(ConfigError, match="link 1 is the turret"):
         Arm.from_toml_string(text + "\n[compliance.link.1]\nouter_diameter = 0.1\n")
     with pytest.raises(ConfigError, match=r"compliance\.link\.2\.source.*missing"):
-        Arm.from_toml_string(text.replace('source = "modulus: Goodwinds', 'sauce = "modulus: Goodwinds', 1))
+        Arm.from_toml_string(text.replace('source = "modulus: M55', 'sauce = "modulus: M55', 1))
     bare = text.split("[compliance.link.2]")[0]
     with pytest.raises(ConfigError, match=r"link_modes.*no \[compliance.link.2\]"):
-        Arm.from_toml_string(bare.replace("link_modes = false", "link_modes = true"))
-    off = Arm.from_toml_string(bare)
+        Arm.from_toml_string(bare)
+    off = Arm.from_toml_string(bare.replace("link_modes = true", "link_modes = false"))
     assert not off.compliance.link_modes and off.compliance.tubes == (None, None, None)
     with pytest.raises(th.ThrowError, match=r"link_modes=True\) needs the links' tubes"):
         th.compliant_drive(off, th.PlantConfig(link_modes=True), th.plant_drive(off, th.PlantConfig(compliance=False),
@@ -465,7 +466,9 @@ def test_infinitely_stiff_link_hinges_reproduce_the_compliant_joint_plant():
     stiff = dataclasses.replace(ARM, compliance=dataclasses.replace(c, hinge=tuple(1e6 * k for k in c.hinge)))
     assert stiff.compliance.hinge[1] > 1e4 * stiff.compliance.stiffness[1]
     cfg = th.PlantConfig.perfect(backlash=False, link_modes=True)  # on: the shipped design keeps them off
-    gear = _release_of(ARM, dataclasses.replace(cfg, link_modes=False), 2)
+    # the gearbox-only reference is the design with its links' modes off (its controller on the gearboxes too)
+    gear = _release_of(dataclasses.replace(ARM, compliance=dataclasses.replace(c, link_modes=False)),
+                       dataclasses.replace(cfg, link_modes=False), 2)
     with_links = _release_of(ARM, cfg, 2)
     nearly = _release_of(stiff, cfg, 2)
     effect = np.linalg.norm(with_links - gear)

@@ -12,7 +12,7 @@ import pytest
 from pitchbot.arm.design import Arm
 from pitchbot.throwing import throw as th
 
-SHIPPED = Arm.default()  # compliance table present, not enabled, link_modes = false
+SHIPPED = Arm.default()  # compliance table present, not enabled, link_modes = true, M55 tubes
 #: The ultra-high-modulus tube: M55 unidirectional carbon/epoxy, E₁ = 300 GPa at Vf 60 % (A Composites, Inc.,
 #: "Mechanical Properties of Carbon Fiber Composite Materials", product specification reference sheet).
 M55 = 3.0e11
@@ -50,8 +50,9 @@ def test_with_the_links_modes_on_the_controller_is_set_on_the_series_joint():
     # with the design's link_modes off (the shipped setting) the controller keeps the gearboxes' stiffness
     np.testing.assert_array_equal(th.gearbox_inertias(stiff)[0], np.asarray(c.stiffness))
     np.testing.assert_array_equal(th.windup_stiffness(stiff, th.ControllerConfig()), np.asarray(c.stiffness))
-    # the tubes are the soft springs: the series joint is 8 % (joint 2) and 16 % (joint 3) of the gearbox
-    assert np.all(np.asarray(k_s) < 0.2 * np.asarray(c.stiffness[1:]))
+    # the tubes are the soft springs: the M55 series joint is 14 % (joint 2, TP300 i = 7) and 31 % (joint 3) of
+    # the gearbox's stiffness
+    assert np.all(np.asarray(k_s) < 0.35 * np.asarray(c.stiffness[1:]))
 
 
 @pytest.fixture(scope="module")
@@ -66,9 +67,10 @@ def m55_plan():
 def test_an_ultra_high_modulus_tube_at_the_designs_walls_holds_the_throw(m55_plan):
     # docs/throw.md: the M55 tube at the design's walls (2.36× the hinge stiffness, the same tube mass), the
     # controller on the series joint (the design's link_modes = true), the robot alone at 100 mph zone 5:
-    # measured (this call, seeded, 1000 throws) mean height miss −0.21 in, σ_z 0.58 in, strike rate 1.000,
-    # against the gearboxes alone −0.11 in, 0.43 in, 1.000 (test_compliance_control.py): within 0.2 in
+    # measured (this call, seeded, 1000 throws, the shipped design since it carries the M55 tubes) mean height
+    # miss +0.13 in, σ_z 0.566 in, strike rate 1.000, against the gearboxes alone +0.15 in, 0.44 in, 1.000
+    # (test_compliance_control.py): within 0.2 in
     on = th.throw_batch(m55_plan, 1000, rng=1, plant=th.PlantConfig(compliance=True, link_modes=True)).summary()
     assert on["strike_rate"] == 1.0
-    assert abs(on["plate_z_error_in_std"] - 0.58) < 0.05 and abs(on["plate_z_error_in_mean"] + 0.21) < 0.1
-    assert on["plate_z_error_in_std"] - 0.43 < 0.2
+    assert abs(on["plate_z_error_in_std"] - 0.566) < 0.05 and abs(on["plate_z_error_in_mean"] - 0.13) < 0.1
+    assert on["plate_z_error_in_std"] - 0.44 < 0.2
