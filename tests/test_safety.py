@@ -109,9 +109,10 @@ def test_faults_report_travel_impacts_rest_and_the_ball():
     for r in results.values():
         assert r.travel_past_limit.shape == (3,) and np.all(r.travel_past_limit >= 0)
         # every impact energy is the work the absorber took, within what the arm had to give:
-        # the arm's kinetic energy peaks at 3.28 kJ in this throw (dynamics.kinetic_energy of the record)
+        # the arm's kinetic energy peaks at 3.07 kJ in this throw (dynamics.kinetic_energy of the record,
+        # joint 2's AM8074-0T + TP300 i = 7)
         for i in r.impacts:
-            assert 0 <= i.energy < 3280.0
+            assert 0 <= i.energy < 3070.0
     # an STO after the release with the brakes (SBC): the brakes take the energy the stops do not
     late = [r for r in results.values() if r.fault.kind == "sto" and r.fault.t > 0.19]
     assert late and all(np.all(r.brake_work <= 0.0) for r in late)
@@ -131,21 +132,24 @@ def test_stopping_data_categories_and_speeds():
             angles = [r.angle for r in rs]
             # faster starts need more angle to stop (monotone; ∝ speed² at constant torque)
             assert all(a < b for a, b in itertools.pairwise(angles))
-    # category 1 stops on the drives first, at their peak torque: 2–5× the brakes' on each joint
-    # (design file: 74/36.7, 268/50.8, 37.8/10.2 N·m at the motor), so in less angle
+    # category 1 stops on the drives first, at their peak torque: 2–7× the brakes' on each joint
+    # (design file: 74/36.7, 355/50.8, 37.8/10.2 N·m at the motor), so in less angle
     for j in (1, 2, 3):
         c0 = next(r for r in rows if r.category == 0 and r.joint == j and r.fraction == 1.0)
         c1 = next(r for r in rows if r.category == 1 and r.joint == j and r.fraction == 1.0)
         assert c1.angle < c0.angle
         assert math.isfinite(c1.time)
     # the figures docs/safety.md's stopping table quotes (joint 2 from 26.7 rad/s), pinned as measured
-    # ('python tools/safety_figures.py --only stops', the default design with the spin device on link 3).
-    # The category 0 angle is above the issue's estimate (4.9 rad at a constant 500 N·m from 25 rad/s):
-    # joint 3's brake holds it, so joint 2's brake stops links 2 and 3 as one body, B22 = 8.45 kg·m² at
-    # the pose (6.66 kg·m² if joint 3 were free to turn)
+    # ('python tools/safety_figures.py --only stops' prints them to 2-3 digits; 6.9285 rad, 0.5306 s,
+    # 1.0500 rad, 0.0817 s from analysis.safety.stopping_data itself), the default design with the spin
+    # device on link 3 and joint 2's AM8074-0T + TP300 i = 7 (its brake 7 × 50.8 = 356 N·m at the joint,
+    # 508 N·m at the earlier i = 10, where this stop took 5.53 rad and 0.410 s). The category 0 angle is
+    # above the issue's estimate (4.9 rad at a constant 500 N·m from 25 rad/s): joint 3's brake holds it,
+    # so joint 2's brake stops links 2 and 3 as one body, B22 = 7.79 kg·m² at the pose (6.00 kg·m² if
+    # joint 3 were free to turn)
     j2 = {r.category: r for r in rows if r.joint == 2 and abs(r.fraction - 2 / 3) < 1e-9}
-    assert j2[0].angle == pytest.approx(5.528, abs=0.005) and j2[0].time == pytest.approx(0.410, abs=0.001)
-    assert j2[1].angle == pytest.approx(1.055, abs=0.005) and j2[1].time == pytest.approx(0.080, abs=0.001)
+    assert j2[0].angle == pytest.approx(6.929, abs=0.005) and j2[0].time == pytest.approx(0.531, abs=0.001)
+    assert j2[1].angle == pytest.approx(1.050, abs=0.005) and j2[1].time == pytest.approx(0.082, abs=0.001)
     # joint 1 (vertical axis: no gravity, and its inertia does not change while it turns alone) stops
     # on its brake at a constant deceleration after the brake's engage time d: the angle is then
     # ω0·d + ω0·(t − d)/2 (kinematics), less the little friction takes during d. The figures the
@@ -153,7 +157,7 @@ def test_stopping_data_categories_and_speeds():
     d = Arm.default().safety.brake_delay[0]
     j1 = next(r for r in rows if r.joint == 1 and r.category == 0 and r.fraction == 1.0)
     assert j1.angle == pytest.approx(j1.speed * (d + (j1.time - d) / 2), rel=0.03)
-    assert j1.angle == pytest.approx(0.638, abs=0.005) and j1.time == pytest.approx(0.097, abs=0.001)
+    assert j1.angle == pytest.approx(0.633, abs=0.005) and j1.time == pytest.approx(0.097, abs=0.001)
 
 
 def test_safety_command_prints_stopping_data_and_the_zone_and_writes_the_plots(tmp_path, capsys):
@@ -181,7 +185,7 @@ def test_safety_command_prints_stopping_data_and_the_zone_and_writes_the_plots(t
 def test_the_default_design_figures_docs_safety_md_quotes():
     # docs/safety.md quotes these measured figures of the 90 mph pitch to zone 5 ('pitchbot safety
     # --speed 90'; 'python tools/safety_figures.py --only 90' prints them), the default design with
-    # the spin device on link 3: pinned here, ± 8 J. Each impact is bounded by the arm's kinetic
+    # the spin device on link 3 and joint 2's AM8074-0T + TP300 i = 7: pinned here, ± 8 J. Each impact is bounded by the arm's kinetic
     # energy when the fault strikes (dynamics.kinetic_energy of the recorded throw): the absorber
     # cannot take more than the arm had.
     from pitchbot.arm import dynamics as dyn
@@ -192,19 +196,20 @@ def test_the_default_design_figures_docs_safety_md_quotes():
            for f, res in zip(faults, throw(_plan(), fault=faults))}
     k = round(0.2 / (r.t[1] - r.t[0]))
     ke = float(dyn.kinetic_energy(r.arm.dynamics_model(with_ball=False), r.q[k], r.dq[k]))
-    for kind, (lo, hi) in {"encoder": (808, 824), "sto": (679, 695), "supply_loss": (885, 901)}.items():
+    for kind, (lo, hi) in {"encoder": (862, 878), "sto": (744, 760), "supply_loss": (936, 952)}.items():
         assert lo <= got[kind].energy <= hi, (kind, got[kind].energy)
         assert got[kind].energy < ke
         assert not got[kind].ok  # over the 600 J rating
     # SS1 at every instant of the sweep brakes on the drives: joint 2 never reaches a stop, but joint 3
     # (link 3 heavier by the device) reaches its lower stop after SS1 at 0.240 and 0.260 s, the first
-    # over its 250 J rating (431 J and 94 J measured, pinned ± 8 J)
+    # over its 250 J rating (423 J and 125 J measured, pinned ± 8 J; 'tools/safety_figures.py --only 90'
+    # counts the 2 impacts, the 'pitchbot safety --speed 90 --json' fault list gives each)
     ss1 = throw(_plan(), fault=sa.sweep_faults(_plan(), step=0.02, kinds=("ss1",)))
     hits = {round(res.fault.t, 3): i for res in ss1 for i in res.impacts if "stop" in i.what}
     assert {i.what for i in hits.values()} == {"joint 3 lower stop"}
     assert sorted(hits) == [0.24, 0.26]
-    assert 423 <= hits[0.24].energy <= 439 and not hits[0.24].ok
-    assert 86 <= hits[0.26].energy <= 102 and hits[0.26].ok
+    assert 415 <= hits[0.24].energy <= 431 and not hits[0.24].ok
+    assert 117 <= hits[0.26].energy <= 133 and hits[0.26].ok
 
 
 def test_verify_carries_the_safety_verdict():
@@ -212,11 +217,11 @@ def test_verify_carries_the_safety_verdict():
     from pitchbot.analysis.verify import VerificationMatrix, VerifyOptions
     from pitchbot.report.analysis import format_matrix
 
-    check = {"name": "absorbers within rating", "passed": False, "worst": 2449.0, "limit": 600.0, "unit": "J",
-             "note": "worst: sto at 0.220 s"}
+    check = {"name": "absorbers within rating", "passed": False, "worst": 2514.0, "limit": 600.0, "unit": "J",
+             "note": "worst: encoder (joint 2) at 0.220 s"}
     m = VerificationMatrix(rows=[], design="d", options=VerifyOptions(n=0, safety=True), uncertainty="u",
                            safety={"passed": False, "checks": [check], "speed_mph": 100.0, "zone": 5})
-    assert not m.passed and m.to_dict()["safety"]["checks"][0]["worst"] == 2449.0
+    assert not m.passed and m.to_dict()["safety"]["checks"][0]["worst"] == 2514.0
     text = format_matrix(m)
     assert "Safety at 100 mph, zone 5: FAIL absorbers within rating" in text and "VERDICT: FAIL" in text
     assert VerificationMatrix(rows=[], design="d", options=VerifyOptions(n=0), uncertainty="u").passed
@@ -288,7 +293,7 @@ def test_the_drives_trip_when_their_monitors_say():
 
 def test_the_package_exports_the_fault_for_throw():
     # the acceptance call: pitchbot.throw(plan, fault=pitchbot.Fault(...)) with the plan's ball leaving
-    # before the fault (release at 0.222 s): its landing is the thrown pitch's (pitch as planned, no catcher)
+    # before the fault (release at 0.226 s): its landing is the thrown pitch's (pitch as planned, no catcher)
     import pitchbot
 
     r = pitchbot.throw(_plan(), fault=pitchbot.Fault("sto", t=0.25))
@@ -309,13 +314,16 @@ def _plan_100(brake_scale: float):
 
 def test_stronger_brakes_and_the_worst_fault_docs_safety_md_quotes():
     # docs/safety.md: the worst fault of 'pitchbot safety --speed 100 --target 5' on joint 2's lower
-    # absorber is an STO at 0.220 s, and 'pitchbot safety --speed 100 --target 5 --brake-scale 2' (or 3)
-    # is the "stronger brakes" fix. Here that fault on each brake scale, the energies pinned as
-    # measured (± 8 J; 'python tools/safety_figures.py --only 100,brakes' prints them), the default
-    # design with the spin device on link 3
+    # absorber is an encoder fault on joint 2 at 0.220 s, and 'pitchbot safety --speed 100 --target 5
+    # --brake-scale 2' (or 3) is the "stronger brakes" fix. Here that fault on each brake scale, the
+    # energies pinned as measured (± 8 J; 'python tools/safety_figures.py --only 100,brakes' prints
+    # 2514 J and 1452 J as the worst of × 1 and × 2; the × 3 run's fault list, 'pitchbot safety --speed
+    # 100 --target 5 --brake-scale 3 --json', gives 470 J), the default design with the spin device on
+    # link 3 and joint 2's AM8074-0T + TP300 i = 7
     from pitchbot.arm import dynamics as dyn
 
-    fault = fl.Fault("sto", t=0.22)
+    s = Arm.default().safety
+    fault = fl.Fault("encoder", t=0.22, joint=2)
     base = _plan_100(1.0)
     nominal = throw(base)
     k = round(0.22 / (nominal.t[1] - nominal.t[0]))
@@ -328,15 +336,17 @@ def test_stronger_brakes_and_the_worst_fault_docs_safety_md_quotes():
         assert p.arm.safety.brake_torque == pytest.approx([scale * t for t in base.arm.safety.brake_torque])
         assert p.arm.safety.brake_delay == base.arm.safety.brake_delay
         r = throw(p, fault=fault)
-        assert r.trip == "safe torque off" and r.t_torque_off == pytest.approx(0.22, abs=1e-6)
+        # the drive detects the frozen count after encoder_detection (2 ms; one 0.1 ms step of slack)
+        assert r.trip == "encoder fault detected"
+        assert r.t_torque_off == pytest.approx(0.22 + s.encoder_detection, abs=1.01e-4)
         got[scale] = {i.what: i for i in r.impacts if "stop" in i.what}
     one = got[1.0]["joint 2 lower stop"]
-    assert 2441 <= one.energy <= 2457 and not one.ok and one.energy < ke  # the absorber took less than the arm had
+    assert 2506 <= one.energy <= 2522 and not one.ok and one.energy < ke  # the absorber took less than the arm had
     two = got[2.0]["joint 2 lower stop"]
     assert 0 < two.energy < one.energy  # more brake torque, less left for the stop
-    assert 1199 <= two.energy <= 1215 and not two.ok  # still over the 600 J rating
+    assert 1444 <= two.energy <= 1460 and not two.ok  # still over the 600 J rating
     three = got[3.0]["joint 2 lower stop"]
-    assert 131 <= three.energy <= 147 and three.ok  # three times the brakes: within the rating
+    assert 462 <= three.energy <= 478 and three.ok  # this fault within the rating (not the × 3 sweep's worst)
 
 
 def test_brake_scaling_refuses_what_it_cannot_do(tmp_path, capsys):
