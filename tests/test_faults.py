@@ -71,11 +71,12 @@ def test_a_brake_engaging_at_speed_absorbs_the_energy_the_dynamics_say():
     # work–energy theorem: with STO, no friction and no contact, the only non-conservative torque
     # is the brakes', so ΔE(T + U) = ∫ τ_brake·q̇ dt. Both sides use the plant's own model (the spin
     # device's mass and inertia on link 3 included; its gyroscopic reaction is not in the post-fault
-    # plant, and would do no work at a constant wheel speed). Joint 2 stops at 0.125 s while joint 3
-    # still turns: its brake then holds it as a constraint (q̈2 = 0). Solved as free and reset each
-    # step, it had let joint 3 feel a fictitious q̈2 through B23: −2.7 J of 277 J with the device
-    # (−0.13 J without it, B23 1.33 against 0.73 kg·m²). Measured now: +0.20 J, the trapezoid over
-    # the brakes' engaging steps
+    # plant, and would do no work at a constant wheel speed). With joint 2's AM8074-0T + TP300 i = 7
+    # joint 3 stops at 0.150 s while joint 2 still turns, and joint 2 at 0.179 s: a stopped joint's
+    # brake then holds it as a constraint (q̈ = 0). Solved as free and reset each step, it had let the
+    # other joint feel a fictitious acceleration through B23: −2.7 J of 277 J with the device on the
+    # earlier joint 2 (i = 10, joint 2 stopping first at 0.125 s; −0.13 J without the device, B23 1.33
+    # against 0.73 kg·m²). Measured now: −0.17 J of 260 J, the trapezoid over the brakes' engaging steps
     fault = fl.Fault("sto", t=0.0, brake=True, friction=False, ground=False, hard_stops=False, horizon=0.3)
     raw = _from_state([0.0, 0.8, 0.2], [1.5, 6.0, 8.0], fault)
     e = _energy(raw.q, raw.dq)
