@@ -405,7 +405,7 @@ def test_the_device_motor_stays_in_its_envelope_and_under_its_winding_limit(ff):
                                                         m["sustained_pitches_per_minute"]))
     assert m["winding_peak_c"] < m["winding_max_c"] == train.thermal.winding_max_c
     # docs/spin.md quotes these, as measured on this plan
-    assert abs(m["winding_peak_c"] - 49) < 1 and abs(m["pitches_per_minute"] - 29.0) < 0.5
+    assert abs(m["winding_peak_c"] - 49.9) < 1 and abs(m["pitches_per_minute"] - 32.1) < 0.5  # joint 2 AM8074-0T + TP300 i = 7
     assert abs(m["sustained_pitches_per_minute"] - 60 / m["cycle_s"]) < 0.5   # the device alone: back-to-back
     assert abs(m["hold_torque_peak_nm"] - 0.035) < 0.002
     # the winding figure is the two-node model's steady cycle: a time march of 3,000 pitches reaches it
