@@ -116,8 +116,9 @@ def test_the_predicting_trigger_removes_an_injected_model_bias() -> None:
     kw: dict[str, Any] = {**IDEAL_LOOP, "plant": th.PlantConfig(mass_error=0.1)}
     timed = th.throw(p, release=th.ReleaseConfig(trigger="time", jitter=0.0), **kw).summary()
     pred = th.throw(p, release=th.ReleaseConfig(trigger="predict", jitter=0.0), **kw).summary()
-    # measured: time −0.83 in, predict −0.24 in (the rest: the deviation keeps growing in the
-    # ~1 ms between the last measurement and the separation, and the fingers' push)
+    # measured: time −1.74 in, predict −0.21 in (−0.83, −0.24 before the spin device; the rest: the
+    # deviation keeps growing in the ~1 ms between the last measurement and the separation, and the
+    # fingers' push)
     assert abs(timed["plate_z_error_in"]) > 0.5
     assert abs(pred["plate_z_error_in"]) < 0.35 * abs(timed["plate_z_error_in"])
 

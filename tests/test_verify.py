@@ -138,7 +138,8 @@ def test_progress_counts_every_pitch(roster: dict[str, Any]) -> None:
 
 def test_verify_states_the_release_jitter_budget() -> None:
     # issue 11: verify states the budget and whether the design's mechanism meets it
-    # (100 mph zone 5: measured 29 µs for 0.5 in with the predicting trigger; the electromagnet has 20 µs)
+    # (100 mph zone 5: measured 31 µs for 0.5 in with the predicting trigger, 400 throws, seed 0,
+    # tools/throw_figures.py --only triggers; the electromagnet has 20 µs)
     sub = {"typical_r": load_roster()["typical_r"]}
     m = verify(Arm.default(), roster=sub, zones=(5,), speeds=(100.0,),
                options=VerifyOptions(n=100, release_sigma_in=0.5))
