@@ -45,7 +45,8 @@ def test_separation_force_is_m_times_the_tips_acceleration_on_its_path() -> None
     f = rel.force_needed(arm.jacobian(q), arm.jacobian_dot(q, dq), dq, ddq, arm.payload.ball_mass)[0]
     # O(h²) finite differences at h = 20 µs of a piecewise-polynomial plan: ~1e-4 relative
     assert float(f) == pytest.approx(_fd_force(arm, p, t_r), rel=2e-4)
-    # the estimate is ~120 g, ~170 N at 90 mph; at 100 mph measured 212 N (149 g)
+    # the estimate is ~120 g, ~170 N at 90 mph; at 100 mph measured 190 N (134 g; 212 N before the
+    # spin device; tools/throw_figures.py --only release)
     assert 170.0 < float(f) < 250.0
     # the throw's record: a perfect loop follows the plan, so the force at its separation is the path's
     r = th.throw(p, **IDEAL_LOOP, plant=th.PlantConfig.perfect(),
@@ -70,7 +71,7 @@ def test_separation_comes_when_the_holding_force_falls_below_the_need() -> None:
     assert s.velocity_residual == pytest.approx(0.5 * a * mech.opening_time * s.force_needed / mech.holding_force,
                                                 rel=1e-9)
     np.testing.assert_allclose(r.release.velocity - s.tip_velocity, s.velocity_residual * s.direction, atol=1e-12)
-    # the spin bound 2.5 μ Δv / r: measured 3.1 rad/s (30 rpm) against this plan's 44 rad/s of hand
+    # the spin bound 2.5 μ Δv / r: measured 2.5 rad/s (3.1 before the spin device) against this plan's 44 rad/s of hand
     # spin and ~230 rad/s of a pitched four-seamer; a bound, not applied
     assert s.spin_residual < 0.1 * np.linalg.norm(r.release.spin)
 

@@ -32,6 +32,10 @@ Sections (``--only``, repeatable):
 ``controller``
     The robot alone (``throw_batch(plan, n, rng=1, controller=..., release=...)``, 2000 throws, 500 with
     ``--quick``) with the compliant controller's parts switched one at a time.
+``release``
+    The separation at each speed (``release_plan(plan, ReleaseConfig())``: F_need = m_b|a − g|, the
+    fingers' push Δv and its spin bound, :func:`pitchbot.arm.release.separation_residual`), and how far
+    the aimed trigger moves the fire time (``aim_release`` with ``aim="plan"`` minus the default).
 ``compliant_mc``
     ``pitchbot montecarlo --speed mph --target 5 --engine closed_loop --n 2000`` (500 with ``--quick``) on the
     rigid design and on the design with ``enabled = true`` (the docs' ``compliant.toml``).
@@ -57,7 +61,7 @@ from pitchbot.units import FT, IN
 
 SPEEDS = (80.0, 90.0, 100.0)
 TRIGGERS = ("time", "position", "predict")
-SECTIONS = ("triggers", "mechanisms", "elastic", "modes", "controller", "compliant_mc")
+SECTIONS = ("triggers", "mechanisms", "elastic", "modes", "controller", "compliant_mc", "release")
 
 
 def enabled(arm: Arm) -> Arm:
@@ -228,6 +232,24 @@ def compliant_mc(n: int) -> None:
                   f"| {s['strike_probability']:.3f} |", flush=True)
 
 
+def release() -> None:
+    """The separation's figures (force needed, the fingers' push Δv and its spin bound) on the rigid
+    plans, and the aimed trigger's shift of the fire time on the enabled design's plans."""
+    from pitchbot.arm import release as rel
+
+    print("\n## release (zone 5): F_need [N], |a - g| [g], dv [cm/s], dw bound [rad/s]; aim shift [us]")
+    rigid_plans, on_plans = plans(Arm.default()), plans(enabled(Arm.default()))
+    for mph in SPEEDS:
+        p = rigid_plans[mph]
+        rp = th.release_plan(p, th.ReleaseConfig())
+        m = p.arm.payload.ball_mass
+        dv, dw = rel.separation_residual(rp.mechanism, np.array(rp.force_needed), m, p.ball.radius)
+        shift = (th.aim_release(on_plans[mph], release=th.ReleaseConfig(aim="plan")).compensate
+                 - th.aim_release(on_plans[mph]).compensate)
+        print(f"| {mph:.0f} | {rp.force_needed:.0f} N | {rp.force_needed / m / 9.80665:.0f} g | {float(dv) * 100:.1f} cm/s "
+              f"| {float(dw):.1f} rad/s | aim moves the fire time {shift * 1e6:+.0f} us |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="100 throws a Monte Carlo cell instead of 400")
@@ -244,6 +266,8 @@ def main() -> None:
             mechanisms(n)
         elif s == "elastic":
             elastic()
+        elif s == "release":
+            release()
         elif s == "controller":
             controller(500 if a.quick else 2000 if a.n is None else a.n)
         elif s == "compliant_mc":
