@@ -52,6 +52,7 @@ import numpy as np
 from pitchbot.analysis.release_budget import jitter_budget, plate_scatter
 from pitchbot.analysis.uncertainty import Uncertainty
 from pitchbot.arm import dynamics as dyn
+from pitchbot.arm.compliance import natural_frequency
 from pitchbot.arm.design import Arm
 from pitchbot.arm.release import CATALOGUE
 from pitchbot.field.batter import Batter
@@ -176,6 +177,17 @@ def modes() -> None:
         print(f"link_modes={lm}: coupled {f(w2)}; motors held (links 2, 3) {f(held)}; each link alone "
               f"{', '.join(f'{x / (2 * math.pi):.1f}' for x in alone)}; k {np.diag(k).tolist()}; J_m {j_m.tolist()}; "
               f"J_l {np.diag(b_l).tolist()}", flush=True)
+    # the crossover cap's inputs on the shipped (enabled) design: each joint's two-inertia mode on the
+    # controller's spring (gearbox_inertias), the motor-alone crossover 2ζf_n(1 + J_l/J_m) at 20 Hz, and
+    # the capped bandwidths
+    on = enabled(arm)
+    k_c, jm_c, jl_c = th.gearbox_inertias(on)
+    f0 = natural_frequency(k_c, jm_c, jl_c) / (2 * math.pi)
+    cfg = th.ControllerConfig(crossover_cap=1.0)
+    fc = 2.0 * cfg.damping * cfg.bandwidth_hz * (1.0 + jl_c / jm_c)
+    print(f"controller's two-inertia modes {', '.join(f'{x:.0f}' for x in f0)} Hz; motor-alone crossover at "
+          f"{cfg.bandwidth_hz:.0f} Hz {', '.join(f'{x:.0f}' for x in fc)} Hz; capped bandwidths "
+          f"{', '.join(f'{x:.1f}' for x in th.joint_bandwidths(on, cfg))} Hz", flush=True)
 
 
 def _batch_row(p: Plan, n: int, **kw: object) -> str:
