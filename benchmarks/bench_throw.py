@@ -10,8 +10,9 @@ slower checked single-state API. Timed, alternating in each round (median): the 
 and the MuJoCo loop. The first ``throw()`` (JIT or cache load) is timed apart. Then
 :func:`pitchbot.throwing.throw.throw_batch` gives throws per second with the default
 imperfections, with every imperfection on (sensor noise of one encoder count added), and with the
-compliant drive train on (the design's gearbox stiffness, damping and backlash, default
-imperfections, the controller's gearbox notch; issue 11's target is 1,000 throws/s).
+compliant drive train on (the design with its [compliance] enabled: gearbox stiffness, damping and
+backlash, the tubes' bending modes, and the controller the design sets for them; default
+imperfections; issue 11's target is 1,000 throws/s).
 
     python benchmarks/bench_throw.py           # 10 rounds, 10 000 + 2 000 + 10 000 batched throws
     python benchmarks/bench_throw.py --quick   # 3 rounds, 1 000 + 200 + 1 000
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -97,13 +99,18 @@ def main(argv: list[str] | None = None) -> None:
     s = b.summary()
     print(f"batched, default imperfections: {rate:,.0f} throws/s; strike rate {s['strike_rate']:.3f}, "
           f"plate_z σ {s['plate_z_error_in_std']:.2f} in; with sensor noise too: {rate_noisy:,.0f} throws/s")
-    flex = {"plant": th.PlantConfig(compliance=True), "controller": th.ControllerConfig(notch_q=0.7)}
-    th.throw_batch(p, 64, **flex)  # warm-up
+    # the design with its [compliance] enabled, as a user switches it on: the gearboxes, the tubes' bending
+    # modes and the controller the design sets for them (crossover cap, wind-up, notch, aimed trigger)
+    arm = Arm.default()
+    assert arm.compliance is not None
+    flexible = dataclasses.replace(arm, compliance=dataclasses.replace(arm.compliance, enabled=True))
+    pf = plan(flexible, batter=Batter.default(), target="middle", speed_mph=90.0)
+    th.throw_batch(pf, 64)  # warm-up
     t0 = time.perf_counter()
-    bc = th.throw_batch(p, n, rng=1, **flex)
+    bc = th.throw_batch(pf, n, rng=1)
     rate_flex = n / (time.perf_counter() - t0)
     sc = bc.summary()
-    print(f"batched, compliant drive train (backlash, notch Q 0.7): {rate_flex:,.0f} throws/s; "
+    print(f"batched, compliant drive train (the design's, enabled): {rate_flex:,.0f} throws/s; "
           f"plate_z σ {sc['plate_z_error_in_std']:.2f} in")
 
     rows = [Row("throw", "ms", t["throw"] * 1e3, target=TARGETS["throw"], met=t["throw"] < 5e-3,
@@ -118,7 +125,7 @@ def main(argv: list[str] | None = None) -> None:
                 note=f"every imperfection incl. sensor noise 1 count, {n_noisy} throws"),
             Row("throw_batch_default", "throws/s", rate, note=f"default imperfections (no sensor noise), {n} throws"),
             Row("throw_batch_compliant", "throws/s", rate_flex, target=TARGETS["throw_batch_compliant"],
-                met=rate_flex >= 1e3, note=f"compliant drive train, default imperfections, notch Q 0.7, {n} throws"),
+                met=rate_flex >= 1e3, note=f"the design's compliant drive train and controller, default imperfections, {n} throws"),
             Row("throw_first_call", "s", jit, note="first throw() incl. numba JIT or cache load")]
     report("throw", "closed-loop throw", rows, quick=args.quick)
 
