@@ -69,9 +69,10 @@ def test_an_enabled_compliance_needs_every_joints_figures():
     text = ARM.to_toml().replace("enabled = false", "enabled = true")
     on = Arm.from_toml_string(text)
     assert on.compliance.enabled and Arm.from_toml_string(on.to_toml()) == on
-    # the design's controller notches the gearbox modes once its compliance is enabled (notch_q = 0.3: docs/throw.md measures 0.7 unstable at 100 mph since the spin device)
-    assert on.compliance.notch_q == 0.3
-    np.testing.assert_array_equal(th.control_law(on, th.ControllerConfig()).notch[:, 2], 0.3)
+    # the design's controller notches the gearbox modes once its compliance is enabled (the file's notch_q = 0.7:
+    # with the crossover cap, wind-up and aim it scatters less than 0.3, docs/throw.md's controller table)
+    assert on.compliance.notch_q == 0.7
+    np.testing.assert_array_equal(th.control_law(on, th.ControllerConfig()).notch[:, 2], 0.7)
     assert th.control_law(ARM, th.ControllerConfig()).notch is None  # shipped: rigid, no notch
     assert th.control_law(on, th.ControllerConfig(notch_q=None)).notch is None
     # drop joint 3's figures (no catalogue gearbox to take them from), and with them the tubes after them
@@ -117,16 +118,17 @@ def _setup(plant: th.PlantConfig, sensors: th.SensorConfig, controller: th.Contr
 def test_compiled_compliant_loop_equals_numpy_loop():
     # the compiled loop against the vectorised numpy loop (different code, same maths; it guards the scalar
     # compliant RK4 step, which replaced one with stage arrays, bit-identical), with backlash, the links' modes,
-    # the design's notch (Q = 0.3), one perturbed design per throw and a position trigger on the motor encoder;
+    # the design's notch (Q = 0.7), one perturbed design per throw and a position trigger on the motor encoder;
     # exact sensors: one encoder count flipped by round-off (1e-10 rad) changes the throw by more than the
     # tolerance, in both engines.
     # The records are compared up to t = 0.4 s (past every separation), not after: once the throw is over joint 1
     # rattles in its backlash (measured, numba engine, throw 0: 10–25 entries/exits of the dead zone per 100
     # samples from 0.4 s, motor-torque steps up to 41.9 N·m; none of it with PlantConfig(backlash=False)), and
-    # each contact crossed a round-off earlier or later amplifies the engines' 1e-14 N·m differences (first at
-    # t = 19.5 ms; e.g. the notch's coefficients are one formula in another order) about 10× per 50 ms, from
-    # 5e-11 N·m at 0.45 s to 1.7e-5 N·m by 0.75 s: chaos in the dead zone, not an engine difference.
-    # Before 0.4 s they agree to 1.0e-10 N·m, and a 0.1 % wrong notch Q in one engine differs by 4.9e-2 N·m there.
+    # each contact crossed a round-off earlier or later amplifies the engines' 1e-15–1e-14 N·m differences (e.g.
+    # the notch's coefficients are one formula in another order): chaos in the dead zone, not an engine
+    # difference. Measured with the design's notch Q 0.7: 2.0e-11 N·m at 0.45 s, 4.3e-9 N·m by 0.75 s; before
+    # 0.4 s they agree to 3.1e-11 N·m, and a 0.1 % wrong notch Q in one engine differs by 0.13 N·m there. (The
+    # rattle counts and torque steps above, and 5e-11 → 1.7e-5 N·m from 0.45 to 0.75 s, were measured with Q 0.3.)
     drive, ctrl, sens, ref = _setup(th.PlantConfig(), th.SensorConfig.perfect(), th.ControllerConfig.perfect(),
                                     n=3, rng=np.random.default_rng(3))
     assert drive.spring is not None and np.ndim(drive.spring.motor_inertia) == 2

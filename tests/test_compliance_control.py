@@ -123,15 +123,16 @@ def test_with_compliance_the_default_throw_meets_the_rigid_accuracy(plans):
     rigid = th.throw(plans["rigid"]).summary()
     p = plans["compliant"]
     # the aim is calibrated on the nominal compliant model: on a plant with the nominal masses and friction it
-    # removes the bias the motor encoders cannot see (measured −0.09 in aimed, −1.64 in unaimed)
+    # removes the bias the motor encoders cannot see (measured −0.04 in aimed, −3.39 in unaimed, notch Q 0.7)
     nominal = th.PlantConfig(mass_error=0.0, friction_error=0.0)
     aimed = th.throw(p, plant=nominal).summary()
     unaimed = th.throw(p, plant=nominal, release=th.ReleaseConfig(aim="plan")).summary()
     assert abs(aimed["plate_error_in"]) < 0.3
     assert unaimed["plate_error_in"] > 1.2
-    # on the default imperfect plant (5 % heavier, 20 % more friction) it cannot: measured +1.56 in against the
+    # on the default imperfect plant (5 % heavier, 20 % more friction) it cannot: measured +0.95 in against the
     # rigid throw's −0.36 in (the series-spring controller's joint 2 and 3 bandwidths are 8.0 and 5.6 Hz, so a
-    # mass error moves the release more than on the rigid arm); the Monte Carlo's +0.44 in bias is its average
+    # mass error moves the release more than on the rigid arm); the Monte Carlo's bias (+0.07 in) averages it over
+    # the uncertainty file's draws
     default = th.throw(p).summary()
     assert math.hypot(default["plate_x_error_in"] - rigid["plate_x_error_in"],
                       default["plate_z_error_in"] - rigid["plate_z_error_in"]) < 2.2
@@ -151,10 +152,11 @@ def test_the_compliant_monte_carlo_at_100_mph_zone_5(plans):
 
     sigma, bias = run("compliant")
     sigma_rigid, bias_rigid = run("rigid")
-    # measured on the shipped design (joint 2 AM8074-0T + TP300 i = 7, the M55 tubes bending): 0.92 in (bias
-    # +0.44 in) compliant, 0.61 in (−0.06 in) rigid: within 0.35 in of the rigid scatter and 0.5 in of its bias
-    # (before the re-sizing and the tubes, with the gearboxes alone: 0.71 in, −0.24 in)
-    assert abs(sigma - 0.92) < 0.02
+    # measured on the shipped design (joint 2 AM8074-0T + TP300 i = 7, the M55 tubes bending, notch Q 0.7): 0.87 in
+    # (bias +0.07 in) compliant, 0.61 in (−0.06 in) rigid: within 0.35 in of the rigid scatter and 0.5 in of its
+    # bias (with the notch of 0.3 it was 0.92 in, +0.44 in; before the re-sizing and the tubes, with the gearboxes
+    # alone: 0.71 in, −0.24 in)
+    assert abs(sigma - 0.87) < 0.02
     assert abs(sigma_rigid - 0.61) < 0.02
     assert sigma - sigma_rigid < 0.35
     assert abs(bias - bias_rigid) < 0.55 and abs(bias_rigid) < 0.2
@@ -163,10 +165,11 @@ def test_the_compliant_monte_carlo_at_100_mph_zone_5(plans):
 def test_a_standard_modulus_tube_is_what_the_shipped_design_could_not_hold(plans):
     # README and docs/throw.md ("How stiff the tubes must be"): the shipped design bends its M55 tubes; with the
     # standard-modulus tube (127 GPa, Goodwinds' sheet) at the same walls the controller set on the gearboxes
-    # loses the throw outright (the aimed trigger's nominal throw lands short of the plate), and the one set on
-    # the gearbox-and-tube series spring scatters twice the gearboxes' alone. Measured (seeded, 1000 throws,
-    # 100 mph zone 5): series-set +0.23 in, σ_z 0.99 in, strike 1.000; gearboxes alone +0.15 in, 0.44 in, 1.000.
-    from pitchbot.ball.flight import FlightError
+    # loses two strikes in five, and the one set on the gearbox-and-tube series spring scatters 1.8× the
+    # gearboxes' alone. Measured with the design's notch Q 0.7 (seeded, 1000 throws, 100 mph zone 5): gearbox-set
+    # +13.36 in, σ_z 12.56 in, strike 0.606; series-set +0.17 in, σ_z 0.68 in, strike 1.000; gearboxes alone
+    # +0.03 in, 0.37 in, 1.000. (With the notch of 0.3 the gearbox-set one lost the throw outright: the aimed
+    # trigger's nominal throw landed short; series-set 0.99 in, gearboxes alone 0.44 in.)
     from pitchbot.field.batter import Batter
     from pitchbot.planning.planner import plan
 
@@ -182,11 +185,12 @@ def test_a_standard_modulus_tube_is_what_the_shipped_design_could_not_hold(plans
     bent = th.PlantConfig(compliance=True, link_modes=True)
     series = plan(design(True), batter=Batter.default(), target=5, speed_mph=100.0)
     on = th.throw_batch(series, 1000, rng=1, plant=bent).summary()
-    assert abs(on["plate_z_error_in_mean"] - 0.23) < 0.1 and abs(on["plate_z_error_in_std"] - 0.99) < 0.05
+    assert abs(on["plate_z_error_in_mean"] - 0.17) < 0.1 and abs(on["plate_z_error_in_std"] - 0.68) < 0.05
     assert on["strike_rate"] == 1.0
     gearbox_set = plan(design(False), batter=Batter.default(), target=5, speed_mph=100.0)
-    with pytest.raises(FlightError, match="never reach the plate"):
-        th.throw_batch(gearbox_set, 10, rng=1, plant=bent)
+    lost = th.throw_batch(gearbox_set, 1000, rng=1, plant=bent).summary()
+    assert abs(lost["plate_z_error_in_std"] - 12.56) < 0.5 and abs(lost["strike_rate"] - 0.606) < 0.02
     alone = th.throw_batch(gearbox_set, 1000, rng=1, plant=th.PlantConfig(compliance=True, link_modes=False)).summary()
-    assert abs(alone["plate_z_error_in_mean"] - 0.15) < 0.1 and abs(alone["plate_z_error_in_std"] - 0.44) < 0.05
+    assert abs(alone["plate_z_error_in_mean"] - 0.03) < 0.1 and abs(alone["plate_z_error_in_std"] - 0.37) < 0.05
     assert alone["strike_rate"] == 1.0
+    assert on["plate_z_error_in_std"] > 1.5 * alone["plate_z_error_in_std"]

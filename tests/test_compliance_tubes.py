@@ -67,10 +67,10 @@ def m55_plan():
 def test_an_ultra_high_modulus_tube_at_the_designs_walls_holds_the_throw(m55_plan):
     # docs/throw.md: the M55 tube at the design's walls (2.36× the hinge stiffness, the same tube mass), the
     # controller on the series joint (the design's link_modes = true), the robot alone at 100 mph zone 5:
-    # measured (this call, seeded, 1000 throws, the shipped design since it carries the M55 tubes) mean height
-    # miss +0.13 in, σ_z 0.566 in, strike rate 1.000, against the gearboxes alone +0.15 in, 0.44 in, 1.000
-    # (test_compliance_control.py): within 0.2 in
+    # measured (this call, seeded, 1000 throws, the shipped design since it carries the M55 tubes, notch Q 0.7)
+    # mean height miss +0.04 in, σ_z 0.547 in, strike rate 1.000, against the gearboxes alone +0.03 in, 0.37 in,
+    # 1.000 (test_compliance_control.py): within 0.2 in (with the notch of 0.3: +0.13 in, 0.566 in; alone 0.44 in)
     on = th.throw_batch(m55_plan, 1000, rng=1, plant=th.PlantConfig(compliance=True, link_modes=True)).summary()
     assert on["strike_rate"] == 1.0
-    assert abs(on["plate_z_error_in_std"] - 0.566) < 0.05 and abs(on["plate_z_error_in_mean"] - 0.13) < 0.1
-    assert on["plate_z_error_in_std"] - 0.44 < 0.2
+    assert abs(on["plate_z_error_in_std"] - 0.547) < 0.05 and abs(on["plate_z_error_in_mean"] - 0.04) < 0.1
+    assert on["plate_z_error_in_std"] - 0.37 < 0.2

@@ -76,7 +76,7 @@ FIGURES = [
     ("closed loop", "< 0.03 mph", "tests/test_throw.py", 'abs(s["release_speed_error_mph"]) < 0.03'),
     ("closed loop vs MuJoCo", "tip velocity < 3e-6", "tests/test_mujoco.py", 'c["tip_velocity_rel_diff"] < 3e-6'),
     ("closed loop vs MuJoCo", "plate < 0.03 in", "tests/test_mujoco.py", 'c["plate_diff_in"] < 0.03'),
-    ("compliant drive train", "σ_plate 0.92 in", "tests/test_compliance_control.py", "abs(sigma - 0.92) < 0.02"),
+    ("compliant drive train", "σ_plate 0.87 in", "tests/test_compliance_control.py", "abs(sigma - 0.87) < 0.02"),
     ("compliant drive train", "(rigid 0.61 in)", "tests/test_compliance_control.py", "abs(sigma_rigid - 0.61) < 0.02"),
     ("planner with spin", "1 %, 1°", "tests/test_plan_spin.py",
      'assert rpm == pytest.approx(want["spin_rpm"], rel=0.01, abs=1.0)'),

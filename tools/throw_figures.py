@@ -210,13 +210,18 @@ def controller(n: int) -> None:
         "rigid plant, C(), R()": (False, {}),
         "notch 0.7: C(notch_q=0.7, windup=False, crossover_cap=None), R(aim='plan')":
             (True, {"controller": C(notch_q=0.7, windup=False, crossover_cap=None), "release": R(aim="plan")}),
-        "notch 0.3: C(windup=False, crossover_cap=None), R(aim='plan')":
-            (True, {"controller": C(windup=False, crossover_cap=None), "release": R(aim="plan")}),
-        "notch 0.3, cap: C(windup=False), R(aim='plan')": (True, {"controller": C(windup=False), "release": R(aim="plan")}),
-        "notch 0.3, cap, wind-up: C(), R(aim='plan')": (True, {"release": R(aim="plan")}),
-        "notch 0.3, cap, aim: C(windup=False), R()": (True, {"controller": C(windup=False)}),
-        "default: C(), R()": (True, {}),
-        "notch 0.7, cap, wind-up, aim: C(notch_q=0.7), R()": (True, {"controller": C(notch_q=0.7)}),
+        "notch 0.3: C(notch_q=0.3, windup=False, crossover_cap=None), R(aim='plan')":
+            (True, {"controller": C(notch_q=0.3, windup=False, crossover_cap=None), "release": R(aim="plan")}),
+        "notch 0.3, cap: C(notch_q=0.3, windup=False), R(aim='plan')":
+            (True, {"controller": C(notch_q=0.3, windup=False), "release": R(aim="plan")}),
+        "notch 0.3, cap, wind-up: C(notch_q=0.3), R(aim='plan')":
+            (True, {"controller": C(notch_q=0.3), "release": R(aim="plan")}),
+        "notch 0.3, cap, aim: C(notch_q=0.3, windup=False), R()": (True, {"controller": C(notch_q=0.3, windup=False)}),
+        "notch 0.3, cap, wind-up, aim (the previous default): C(notch_q=0.3), R()": (True, {"controller": C(notch_q=0.3)}),
+        "notch 0.7, cap: C(windup=False), R(aim='plan')": (True, {"controller": C(windup=False), "release": R(aim="plan")}),
+        "notch 0.7, cap, wind-up: C(), R(aim='plan')": (True, {"release": R(aim="plan")}),
+        "notch 0.7, cap, aim: C(windup=False), R()": (True, {"controller": C(windup=False)}),
+        "default (the design's notch 0.7, cap, wind-up, aim): C(), R()": (True, {}),
     }
     rigid_plans, on_plans = plans(Arm.default()), plans(enabled(Arm.default()))
     for mph in SPEEDS:
