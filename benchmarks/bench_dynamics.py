@@ -90,7 +90,7 @@ def prange_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
 
     block = cf.BLOCK
     par = numba.njit(error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"}, parallel=True)
-    id_terms, mm_terms, sincos, sign = cf.inverse_dynamics_terms_jit, cf.mass_matrix_terms_jit, cf.sincos, cf.sign
+    id_terms, mm_terms, trig_block, sign = cf.inverse_dynamics_terms_jit, cf.mass_matrix_terms_jit, cf.trig_block, cf.sign
 
     @par
     def tau(pn, fv, fc, q, dq, ddq, out):  # pragma: no cover - compiled
@@ -98,12 +98,8 @@ def prange_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
         for b in numba.prange((n_all + block - 1) // block):
             n0 = b * block
             n1 = min(n_all, n0 + block)
-            t = np.empty((4, block))
-            for n in range(n0, n1):
-                s, c = sincos(q[n, 1])
-                t[0, n - n0], t[1, n - n0] = c, s
-                s, c = sincos(q[n, 2])
-                t[2, n - n0], t[3, n - n0] = c, s
+            t = np.empty((6, block))
+            trig_block(q, n0, n1, t)  # the serial kernels' own block of cos, sin (and the angle check)
             for n in range(n0, n1):
                 i = n - n0
                 v1, v2, v3 = dq[n, 0], dq[n, 1], dq[n, 2]
@@ -118,12 +114,8 @@ def prange_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
         for b in numba.prange((n_all + block - 1) // block):
             n0 = b * block
             n1 = min(n_all, n0 + block)
-            t = np.empty((4, block))
-            for n in range(n0, n1):
-                s, c = sincos(q[n, 1])
-                t[0, n - n0], t[1, n - n0] = c, s
-                s, c = sincos(q[n, 2])
-                t[2, n - n0], t[3, n - n0] = c, s
+            t = np.empty((6, block))
+            trig_block(q, n0, n1, t)  # the serial kernels' own block of cos, sin (and the angle check)
             for n in range(n0, n1):
                 i = n - n0
                 b11, b12, b13, b22, b23, b33 = mm_terms(pn, t[0, i], t[1, i], t[2, i], t[3, i])

@@ -447,7 +447,7 @@ def emit_kernel(name: str, args: str, doc: str, body: str, friction: bool, hoist
                 f"    ps = 0 if p.shape[0] == 1 else 1\n"
                 f"    for n0 in range(0, N, BLOCK):\n"
                 f"        n1 = min(N, n0 + BLOCK)\n"
-                f"        worst = max(worst, _trig_block(q, n0, n1, t))\n"
+                f"        worst = max(worst, trig_block(q, n0, n1, t))\n"
                 f"        for n in range(n0, n1):\n"
                 f"            i = n - n0\n"
                 f"            pn = p[n * ps]\n"
@@ -460,7 +460,7 @@ def emit_kernel(name: str, args: str, doc: str, body: str, friction: bool, hoist
             f"    pn = p[0]\n"
             f"    for n0 in range(0, N, BLOCK):\n"
             f"        n1 = min(N, n0 + BLOCK)\n"
-            f"        worst = max(worst, _trig_block(q, n0, n1, t))\n"
+            f"        worst = max(worst, trig_block(q, n0, n1, t))\n"
             f"        if shared:\n"
             f"            for n in range(n0, n1):\n"
             f"                i = n - n0\n"
@@ -760,7 +760,7 @@ KERNELS = textwrap.dedent('''\
             return kernel
 
         @_jit
-        def _trig_block(q, n0, n1, t):
+        def trig_block(q, n0, n1, t):
             """t[0:4, :m] = cos q2, sin q2, cos q3, sin q3 of rows n0:n1; returns max |q2|, |q3|.
 
             The angles are first copied to contiguous scratch rows so the sincos loops vectorise.

@@ -534,7 +534,7 @@ if HAVE_NUMBA:
         return kernel
 
     @_jit
-    def _trig_block(q, n0, n1, t):
+    def trig_block(q, n0, n1, t):
         """t[0:4, :m] = cos q2, sin q2, cos q3, sin q3 of rows n0:n1; returns max |q2|, |q3|.
 
         The angles are first copied to contiguous scratch rows so the sincos loops vectorise.
@@ -572,7 +572,7 @@ if HAVE_NUMBA:
         ps = 0 if p.shape[0] == 1 else 1
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
-            worst = max(worst, _trig_block(q, n0, n1, t))
+            worst = max(worst, trig_block(q, n0, n1, t))
             for n in range(n0, n1):
                 i = n - n0
                 pn = p[n * ps]
@@ -598,7 +598,7 @@ if HAVE_NUMBA:
         pn = p[0]
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
-            worst = max(worst, _trig_block(q, n0, n1, t))
+            worst = max(worst, trig_block(q, n0, n1, t))
             if shared:
                 for n in range(n0, n1):
                     i = n - n0
@@ -640,7 +640,7 @@ if HAVE_NUMBA:
         pn = p[0]
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
-            worst = max(worst, _trig_block(q, n0, n1, t))
+            worst = max(worst, trig_block(q, n0, n1, t))
             if shared:
                 for n in range(n0, n1):
                     i = n - n0
@@ -667,7 +667,7 @@ if HAVE_NUMBA:
         ps = 0 if p.shape[0] == 1 else 1
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
-            worst = max(worst, _trig_block(q, n0, n1, t))
+            worst = max(worst, trig_block(q, n0, n1, t))
             for n in range(n0, n1):
                 i = n - n0
                 pn = p[n * ps]
@@ -686,7 +686,7 @@ if HAVE_NUMBA:
         ps = 0 if p.shape[0] == 1 else 1
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
-            worst = max(worst, _trig_block(q, n0, n1, t))
+            worst = max(worst, trig_block(q, n0, n1, t))
             for n in range(n0, n1):
                 i = n - n0
                 pn = p[n * ps]
@@ -704,7 +704,7 @@ if HAVE_NUMBA:
         pn = p[0]
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
-            worst = max(worst, _trig_block(q, n0, n1, t))
+            worst = max(worst, trig_block(q, n0, n1, t))
             if shared:
                 for n in range(n0, n1):
                     i = n - n0
@@ -741,7 +741,7 @@ if HAVE_NUMBA:
         pn = p[0]
         for n0 in range(0, N, BLOCK):
             n1 = min(N, n0 + BLOCK)
-            worst = max(worst, _trig_block(q, n0, n1, t))
+            worst = max(worst, trig_block(q, n0, n1, t))
             if shared:
                 for n in range(n0, n1):
                     i = n - n0
