@@ -494,8 +494,11 @@ def thermal_from_datasheet(motor: Motor, *, tau_th: float, r_th: float | None = 
     * R_wh = winding_fraction·R_th, R_ha = the rest (an estimate: datasheets do not split it).
     * C_w from the winding's own time constant τ_w = R_wh·C_w (default t_th/30, an estimate),
       then C_h solved so that a step of I0 from cold reaches 63 % of its final rise at
-      exactly t_th (bisection on the simulated step response), the datasheet's definition.
+      exactly t_th (bisection on C_h, each t63 the root of the closed-form step response), the
+      datasheet's definition.
     """
+    from scipy.optimize import brentq
+
     dt_rated = winding_max_c - ambient_c
     if r_th is None:
         r_th = dt_rated / (3.0 * motor.current_continuous ** 2 * motor.resistance
@@ -516,10 +519,13 @@ def thermal_from_datasheet(motor: Motor, *, tau_th: float, r_th: float | None = 
         lam, vec = np.linalg.eig(a)
         coef = np.linalg.solve(vec, x0 - x_ss)
         target = ambient_c + 0.63 * (x_ss[0] - ambient_c)
-        ts = np.geomspace(1e-3, 50.0, 4000) * tau_th  # step response on a grid, then refine
-        tw = x_ss[0] + np.real((vec[0] * coef) @ np.exp(np.outer(lam, ts)))
-        k = int(np.argmax(tw >= target))
-        return float(np.interp(target, tw[k - 1:k + 1], ts[k - 1:k + 1]))
+        w, lam = np.real(vec[0] * coef), np.real(lam)  # an RC ladder: real, negative eigenvalues
+
+        def rise(t: float) -> float:  # winding temperature past the 63 % mark at time t
+            return x_ss[0] + w[0] * math.exp(lam[0] * t) + w[1] * math.exp(lam[1] * t) - target
+
+        # a passive ladder heated from cold rises monotonically: one root in the bracket
+        return float(brentq(rise, 0.0, 50.0 * tau_th, xtol=1e-9 * tau_th, rtol=1e-12))
 
     lo, hi = 1e-6 * c_w, 1e4 * tau_th / r_ha
     for _ in range(60):  # t63 grows with C_h
