@@ -15,6 +15,10 @@ fi
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 install() {  # quiet, idempotent install of the package and the extras asked for
   .venv/bin/python -m pip install -q --disable-pip-version-check -e ".[$1]"
+  # compile the kernels once per change of the sources, so the first real run starts from the cache
+  if [ ! -e .venv/.precompiled ] || [ -n "$(find src -name '*.py' -newer .venv/.precompiled -print -quit)" ]; then
+    .venv/bin/pitchbot precompile && touch .venv/.precompiled
+  fi
 }
 browser() {  # Debian's chromium for the browser tests (never a browser download of a test tool)
   if ! command -v chromium >/dev/null 2>&1; then

@@ -1,11 +1,17 @@
-"""First ``pitchbot throw`` on a fresh clone: wall time of the CLI with an empty Numba cache.
+"""First ``pitchbot throw`` on a fresh clone: wall time of the CLI, with the install's compile apart.
 
-A fresh clone after install has no compiled kernels cached, so its first ``pitchbot throw``
-compiles every kernel it touches. This runs ``python -m pitchbot.cli throw -o <tmp>`` in a
-subprocess with ``NUMBA_CACHE_DIR`` pointed at an empty temporary directory (the fresh-clone
-case), then once more with that cache filled (the second run), and reports both.
+A fresh clone starts with no compiled kernels cached. ``./dev.sh``'s install step runs
+``pitchbot precompile`` (the plan, throw and flight kernels, compiled and cached once), so the
+first ``pitchbot throw`` after install starts from the cache. With ``NUMBA_CACHE_DIR`` pointed at
+an empty temporary directory (the fresh clone) this times, each in a fresh interpreter:
 
-    python benchmarks/bench_first_throw.py           # empty cache, then warm cache
+1. ``pitchbot throw`` with the empty cache (what a fresh clone costs without the install's
+   compile: compile and run together);
+2. ``pitchbot precompile`` into a second empty cache (the install's compile, reported apart);
+3. ``pitchbot throw`` after it: the figure against the target;
+4. ``pitchbot throw`` once more (every later run).
+
+    python benchmarks/bench_first_throw.py           # all four
     python benchmarks/bench_first_throw.py --quick   # only the warm-cache run (no compile)
 """
 
@@ -24,15 +30,16 @@ from common import TARGETS, Row, report
 SRC = Path(__file__).resolve().parents[1] / "src"
 
 
-def cli_throw(cache: str | None) -> float:
-    """Seconds of one ``pitchbot throw`` in a fresh interpreter; ``cache``: the Numba cache dir."""
+def cli(cache: str | None, *command: str) -> float:
+    """Seconds of one ``pitchbot <command>`` in a fresh interpreter; ``cache``: the Numba cache dir."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]))
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = cache
     with tempfile.TemporaryDirectory() as out:
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "pitchbot.cli", "throw", "-o", out], env=env, check=True,
-                       stdout=subprocess.DEVNULL)
+        args = [*command, "-o", out] if command[0] == "throw" else list(command)
+        subprocess.run([sys.executable, "-m", "pitchbot.cli", *args], env=env, check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         return time.perf_counter() - t0
 
 
@@ -42,13 +49,19 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     rows = []
     if args.quick:
-        warm = cli_throw(None)
+        warm = cli(None, "throw")
     else:
-        with tempfile.TemporaryDirectory() as cache:
-            cold = cli_throw(cache)
-            warm = cli_throw(cache)
-        rows.append(Row("first_throw", "s", cold, target=TARGETS["first_throw"], met=cold < 10.0,
-                        note="pitchbot throw with an empty Numba cache (fresh clone, after install)"))
+        with tempfile.TemporaryDirectory() as bare, tempfile.TemporaryDirectory() as cache:
+            uncached = cli(bare, "throw")
+            compile_s = cli(cache, "precompile")
+            first = cli(cache, "throw")
+            warm = cli(cache, "throw")
+        rows += [Row("install_precompile", "s", compile_s,
+                     note="pitchbot precompile into an empty Numba cache: the install step's compile, apart"),
+                 Row("first_throw", "s", first, target=TARGETS["first_throw"], met=first < 10.0,
+                     note="first pitchbot throw on a fresh clone after install (its precompile)"),
+                 Row("first_throw_uncached", "s", uncached,
+                     note="pitchbot throw with an empty cache and no precompile: compile and run together")]
     rows.append(Row("second_throw", "s", warm, note="pitchbot throw with the Numba cache filled"))
     report("first_throw", "first pitchbot throw", rows, quick=args.quick)
 

@@ -113,3 +113,31 @@ def test_progress_is_one_line_per_stage_off_a_terminal(capsys):
         live(done, 6)
     err = capsys.readouterr().err
     assert "verify" in err and "6/6" in err and "pitch/s" in err
+
+
+def test_precompile_leaves_every_kernel_it_compiled_in_the_cache(capsys):
+    """``pitchbot precompile`` (run by ./dev.sh after install) must leave a Numba cache entry for
+    each kernel the main job compiled, or a fresh clone's first throw compiles again. Numba
+    writes one index file (``<name>-<line>.py311.nbi``) beside each cached function."""
+    import pathlib
+    import warnings
+
+    from numba.core.errors import NumbaWarning
+    from numba.core.registry import CPUDispatcher
+
+    import pitchbot.arm.closed_form
+    import pitchbot.ball.flight_kernels
+    import pitchbot.throwing.sim
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", NumbaWarning)  # "cannot cache …" would be a warning
+        assert main(["precompile"]) == 0
+    assert "compiled and cached" in capsys.readouterr().err
+    modules = (pitchbot.throwing.sim, pitchbot.ball.flight_kernels, pitchbot.arm.closed_form)
+    used = {m.__name__: [d for d in vars(m).values() if isinstance(d, CPUDispatcher) and d.signatures]
+            for m in modules}
+    # the closed loop, the flight and the dynamics each compile at least one entry point
+    assert all(used.values()), {k: len(v) for k, v in used.items()}
+    for d in (d for ds in used.values() for d in ds):
+        index = list(pathlib.Path(d.stats.cache_path).glob(f"*{d.__name__}-*.nbi"))
+        assert index, f"{d.__name__} was compiled but has no cache index in {d.stats.cache_path}"

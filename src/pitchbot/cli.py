@@ -45,6 +45,7 @@ examples:
   pitchbot replicate examples/ball_test/statcast_rows.csv --index 1
   pitchbot identify examples/identification/log.csv --design my_arm.toml -o identified.toml
   pitchbot correct examples/identification/pitches.csv    the repeating miss per pitch and the next aim
+  pitchbot precompile                  compile and cache the kernels once (./dev.sh does it after install)
 """
 
 # -- parsing the edges: argparse types that refuse bad values with a message (exit 2) ------------
@@ -445,6 +446,26 @@ def _plan_from_args(args: argparse.Namespace) -> tuple[Any, Any, Any, Any, Any]:
     p = plan(arm, batter=batter, target=_target(args.target), speed_mph=speed, ball=ball, env=env,
              allow_outside_requirements=args.outside_requirements, **_spin_args(args))
     return arm, batter, p, ball, env
+
+
+def cmd_precompile(args: argparse.Namespace) -> int:
+    """Run the main job's computations once, without output, so that Numba compiles and caches
+    every kernel they use; a fresh install then starts its first real run from the cache."""
+    import os
+
+    import pitchbot
+    from pitchbot.field.batter import load_roster
+
+    t0 = time.perf_counter()
+    arm = _load_arm(args.design)
+    p = pitchbot.plan(arm, batter=load_roster()["typical_r"], target="middle", speed_mph=90.0)
+    pitchbot.throw(p)
+    pitchbot.throw_batch(p, 2, rng=0)
+    p.flight()
+    where = os.environ.get("NUMBA_CACHE_DIR") or "beside each module, in __pycache__"
+    _say(f"compiled and cached the plan, throw and flight kernels in {time.perf_counter() - t0:.0f} s ({where})",
+         file=sys.stderr)
+    return 0
 
 
 def cmd_throw(args: argparse.Namespace) -> int:
@@ -948,6 +969,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="what-if: every holding brake's torque times this (default 1: the design's)")
     p.add_argument("-o", "--output", default="out", help="folder for the plots (default: out)")
     p.add_argument("--json", action="store_true", help="print JSON instead of the report")
+
+    p = add("precompile", cmd_precompile, "compile and cache the kernels the main jobs use (plan, throw, flight), "
+                                          "so that the first real run does not wait for the compiler")
+    p.add_argument("--design", help="design TOML file (default: the shipped design)")
 
     p = add("throw", cmd_throw, "plan a pitch and throw it in closed loop (controller, sensors, drives, gripper)")
     _pitch_options(p)
