@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -28,19 +29,26 @@ from pathlib import Path
 from common import TARGETS, Row, report
 
 SRC = Path(__file__).resolve().parents[1] / "src"
+CPU: list[float] = []  # CPU seconds of each cli() call, in order
 
 
 def cli(cache: str | None, *command: str) -> float:
-    """Seconds of one ``pitchbot <command>`` in a fresh interpreter; ``cache``: the Numba cache dir."""
+    """Wall seconds of one ``pitchbot <command>`` in a fresh interpreter; ``cache``: the Numba
+    cache dir. Its CPU seconds (user + system, less sensitive to a shared machine's load) are
+    appended to :data:`CPU`."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]))
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = cache
     with tempfile.TemporaryDirectory() as out:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         args = [*command, "-o", out] if command[0] == "throw" else list(command)
         subprocess.run([sys.executable, "-m", "pitchbot.cli", *args], env=env, check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        return time.perf_counter() - t0
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        CPU.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+        return wall
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -50,19 +58,24 @@ def main(argv: list[str] | None = None) -> None:
     rows = []
     if args.quick:
         warm = cli(None, "throw")
+        cpu = {"warm": CPU[0]}
     else:
         with tempfile.TemporaryDirectory() as bare, tempfile.TemporaryDirectory() as cache:
             uncached = cli(bare, "throw")
             compile_s = cli(cache, "precompile")
             first = cli(cache, "throw")
             warm = cli(cache, "throw")
+        cpu = dict(zip(("uncached", "precompile", "first", "warm"), CPU))
         rows += [Row("install_precompile", "s", compile_s,
-                     note="pitchbot precompile into an empty Numba cache: the install step's compile, apart"),
+                     note=f"pitchbot precompile into an empty Numba cache: the install step's compile, apart "
+                          f"({cpu['precompile']:.1f} s CPU)"),
                  Row("first_throw", "s", first, target=TARGETS["first_throw"], met=first < 10.0,
-                     note="first pitchbot throw on a fresh clone after install (its precompile)"),
+                     note=f"first pitchbot throw on a fresh clone after install (its precompile); "
+                          f"{cpu['first']:.1f} s CPU"),
                  Row("first_throw_uncached", "s", uncached,
-                     note="pitchbot throw with an empty cache and no precompile: compile and run together")]
-    rows.append(Row("second_throw", "s", warm, note="pitchbot throw with the Numba cache filled"))
+                     note=f"pitchbot throw with an empty cache and no precompile: compile and run together "
+                          f"({cpu['uncached']:.1f} s CPU)")]
+    rows.append(Row("second_throw", "s", warm, note=f"pitchbot throw with the Numba cache filled; {cpu['warm']:.1f} s CPU"))
     report("first_throw", "first pitchbot throw", rows, quick=args.quick)
 
 
