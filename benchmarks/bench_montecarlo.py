@@ -14,8 +14,8 @@ Every run is checked to give the same plate locations (the seed fixes the result
 worker count). Process start-up (worker imports, Numba compilation) is timed separately from
 the steady state (the pool's first run). Note that the baseline is not single-threaded: the
 compiled flight kernel runs Numba-parallel over the batch on every core of this process. The
-full run also compares the per-pitch cost of a 10⁵ run with that of 10⁴ (issue 15 asks it flat
-up to 10⁶); ``--quick`` skips that and the Dask cluster.
+full run also compares the per-pitch CPU cost of 10⁵ and 10⁶ runs with that of 10⁴ (issue 15
+asks it flat up to 10⁶; the 10⁶ run takes minutes); ``--quick`` skips that and the Dask cluster.
 
 ``--matrix`` also times the full verification matrix (shipped roster × zones 1–9 × 80/90/100 mph).
 
@@ -90,10 +90,20 @@ def main(argv: list[str] | None = None) -> None:
                 f"{cores} processes against one, {n} pitches, median of {n_rounds} alternated rounds"),
             Row("montecarlo_pool_first_run", "s", start, note="the pool's first run: worker start, imports, JIT")]
     if not args.quick:
-        _, t4 = _timed(run_monte_carlo, p, u, 10_000, seed=2, chunk_size=chunk)
-        _, t5 = _timed(run_monte_carlo, p, u, 100_000, seed=2, chunk_size=chunk)
-        rows.append(Row("montecarlo_scaling", "us/pitch", t5 / 1e5 * 1e6, t4 / 1e4 * 1e6, (t4 / 1e4) / (t5 / 1e5),
-                        note="per-pitch cost at 1e5 (pitchbot column) against 1e4 (baseline column), one process"))
+        # per-pitch CPU time (one process) at 1e4, 1e5 and 1e6 pitches; 1e4 timed before and after
+        # the big runs, so a slow spell of the shared machine shows as a spread of the baseline
+        cost: dict[int, list[float]] = {}
+        for size in (10_000, 100_000, 1_000_000, 10_000):
+            c0 = time.process_time()
+            run_monte_carlo(p, u, size, seed=2, chunk_size=chunk)
+            cost.setdefault(size, []).append((time.process_time() - c0) / size * 1e6)
+        small = float(np.mean(cost[10_000]))
+        for size in (100_000, 1_000_000):
+            ratio = small / cost[size][0]
+            rows.append(Row(f"montecarlo_scaling_{size:.0e}".replace("+0", ""), "us/pitch", cost[size][0], small, ratio,
+                            TARGETS["montecarlo_scaling"], ratio >= 0.9,
+                            note=f"CPU per pitch at {size:.0e} (pitchbot column) against 1e4 (baseline column, "
+                                 f"{cost[10_000][0]:.1f} and {cost[10_000][1]:.1f} before and after), one process"))
     report("montecarlo", "Monte Carlo throughput", rows, quick=args.quick, same_result=all(same))
 
     if args.matrix:
