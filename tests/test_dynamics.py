@@ -146,6 +146,38 @@ def test_numba_and_numpy_backends_agree_on_a_batch():
         close(f(P, *args, backend="numba"), f(P, *args, backend="numpy"), 1e-12)
 
 
+
+@pytest.mark.skipif(not dyn.HAVE_NUMBA, reason="the interleaved batch kernel is numba's")
+def test_interleaved_tau_kernel_on_ragged_batches_and_large_angles():
+    # expected: the numpy backend (np.sin/np.cos, the same generated expressions, another loop) to
+    # 1e-14 of the quantity's size, and the slow reference (DH products) on a few states to 1e-10.
+    # The batch sizes straddle the vector width (8 states) and LLVM's unrolled body (16-32): the
+    # vectorised loop and its scalar remainder must agree for every N, 0 and 1 included.
+    rng = np.random.default_rng(31)
+    P = random_params(rng)
+    M = dyn.DynamicsModel(P)
+    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 33, 257, 1003):
+        q, dq, ddq = rng.uniform(-7, 7, (3, n, 3)) * [[[1.0]], [[10.0]], [[100.0]]]
+        if n > 2:
+            dq[1] = 0.0  # sign(0) = 0 in both backends
+        for friction in (True, False):
+            tau = dyn.inverse_dynamics(M, q, dq, ddq, friction=friction)
+            assert tau.shape == (n, 3)
+            close(tau, dyn.inverse_dynamics(M, q, dq, ddq, friction=friction, backend="numpy"), 1e-14)
+            for k in range(min(n, 3)):
+                close(tau[k], ref.inverse_dynamics(P, q[k], dq[k], ddq[k], friction=friction))
+    # the fast sincos keeps ~1 ulp up to MAX_ANGLE inside the kernel (it is not reassociated there)
+    q, dq, ddq = rng.uniform(-1, 1, (3, 300, 3)) * [[[1e5]], [[10.0]], [[100.0]]]
+    close(dyn.inverse_dynamics(M, q, dq, ddq), dyn.inverse_dynamics(M, q, dq, ddq, backend="numpy"), 1e-14)
+    # a non-finite q1 gives NaN (the kernel reads q1 as 0·q1, see its docstring); beyond MAX_ANGLE raises
+    q[5, 0] = np.nan
+    tau = dyn.inverse_dynamics(M, q, dq, ddq)
+    assert np.isnan(tau[5]).all() and np.isfinite(np.delete(tau, 5, axis=0)).all()
+    q[7, 2] = 2e5
+    with pytest.raises(ValueError, match=r"up to 2e\+05 rad.*wrap the angles"):
+        dyn.inverse_dynamics(M, q, dq, ddq)
+
+
 # ----------------------------------------------------------------- identities
 def test_bdot_minus_2c_is_skew_symmetric():
     # identity: Ḃ − 2C is skew-symmetric for the Christoffel C (Siciliano eq. 7.48).

@@ -788,6 +788,57 @@ KERNELS = textwrap.dedent('''\
                 c3[i] = c
             return worst
 
+        # τ's expressions inlined in numba's IR (LLVM alone leaves the call in place), so the loop
+        # below is one straight-line body per state that LLVM vectorises across states. They take
+        # the kernel's fast-math flags, the same as _jit's. sincos is NOT inlined this way: it would
+        # take 'reassoc' too and lose its Cody–Waite order (measured: 5e-10 relative error in τ at
+        # |q| ≈ 1e5 against 5e-15); LLVM inlines the compiled one and keeps its flags.
+        inverse_dynamics_terms_inline = _numba.njit(
+            inline="always", error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"})(
+                inverse_dynamics_terms)
+
+        @_jit
+        def inverse_dynamics_flat_kernel(pf, q, dq, ddq, out):
+            """τ of N states, one design: q, dq, ddq and out are the (N, 3) rows, flattened to (3N,).
+
+            pf = lumped ‖ viscous ‖ coulomb, shape (N_LUMPED + 6,), as in inverse_dynamics_into
+            (friction zeros: none). Returns 1 if some |q2| or |q3| exceeds MAX_ANGLE (the caller
+            raises), else 0.
+
+            Written for LLVM's loop vectoriser: constant stride 3, so the three values of each
+            state load and store as one interleaved group (8 states in AVX-512 registers,
+            separated by shuffles: the structure-of-arrays transposes happen in registers, with no
+            scratch block); no branches (the angle check is an integer OR); q1, which τ does not
+            depend on, is loaded too and enters as 0·q1 (a non-finite q1 gives NaN): with the group
+            complete LLVM uses shuffles, not gathers (measured 12 → 9.7 ns a state).
+            """
+            n_all = q.shape[0] // 3
+            bad = 0
+            pn = pf[:N_LUMPED]
+            f1 = pf[N_LUMPED]
+            f2 = pf[N_LUMPED + 1]
+            f3 = pf[N_LUMPED + 2]
+            k1 = pf[N_LUMPED + 3]
+            k2 = pf[N_LUMPED + 4]
+            k3 = pf[N_LUMPED + 5]
+            for n in range(n_all):
+                x1 = q[3 * n]
+                x2 = q[3 * n + 1]
+                x3 = q[3 * n + 2]
+                bad |= (abs(x2) > MAX_ANGLE) | (abs(x3) > MAX_ANGLE)
+                s2, c2 = sincos(x2)
+                s3, c3 = sincos(x3)
+                v1 = dq[3 * n]
+                v2 = dq[3 * n + 1]
+                v3 = dq[3 * n + 2]
+                t1, t2, t3 = inverse_dynamics_terms_inline(pn, c2, s2, c3, s3, v1, v2, v3,
+                                                           ddq[3 * n], ddq[3 * n + 1], ddq[3 * n + 2])
+                z = 0.0 * x1
+                out[3 * n] = t1 + f1 * v1 + k1 * sign(v1) + z
+                out[3 * n + 1] = t2 + f2 * v2 + k2 * sign(v2) + z
+                out[3 * n + 2] = t3 + f3 * v3 + k3 * sign(v3) + z
+            return bad
+
 ''')
 
 

@@ -389,9 +389,10 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
         Symmetric positive-definite inertia matrix [kg·m²].
     """
     prep = model if type(model) is _DM else prepare(model)
-    if prep.single and type(q) is _ND and backend == "auto":
+    if prep.single and type(q) is _ND and q.ndim == 1 and backend == "auto":
         # one state: straight into the compiled kernel, which checks dtype, dimensions and length
-        # (TypeError or False: not one float64 state, take the general path below)
+        # (TypeError or False: not one float64 state, take the general path below). Batches skip
+        # the try: numba's dispatcher takes about 0.1 ms to refuse a 2-D array.
         out = _empty(_S33)
         try:
             if (prep._mass_matrix or _bind(prep, "mass_matrix"))(prep.packed, q, out):
@@ -460,7 +461,7 @@ def coriolis_vector(model: Model, q: ArrayLike, dq: ArrayLike, *, backend: Backe
 def gravity_torque(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> FloatArray:
     """Gravity torques g(q) = ∂U/∂q [N·m], shape (..., 3), gravity along −z0 (Siciliano eq. 7.39)."""
     prep = model if type(model) is _DM else prepare(model)
-    if prep.single and type(q) is _ND and backend == "auto":  # one state: as in mass_matrix
+    if prep.single and type(q) is _ND and q.ndim == 1 and backend == "auto":  # one state: as in mass_matrix
         out = _empty(_S3)
         try:
             if (prep._gravity or _bind(prep, "gravity"))(prep.packed, q, out):
@@ -527,7 +528,7 @@ def inverse_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, 
         Joint torques [N·m] (at the joints, after the gearboxes).
     """
     prep = model if type(model) is _DM else prepare(model)
-    if prep.single and type(q) is _ND and type(dq) is _ND and type(ddq) is _ND and backend == "auto":
+    if prep.single and type(q) is _ND and q.ndim == 1 and type(dq) is _ND and type(ddq) is _ND and backend == "auto":
         out = _empty(_S3)  # one state: as in mass_matrix
         try:
             if (prep._inverse_dynamics or _bind(prep, "inverse_dynamics"))(
@@ -545,7 +546,14 @@ def inverse_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, 
         fv = fc = _ZERO3
     if _use_numba(backend):
         out = np.empty((qf.shape[0], 3))
-        _check_angles(cf.inverse_dynamics_kernel(pf, qf, dqf, ddqf, fv, fc, out))
+        if pf.shape[0] == 1 and fv.shape[0] == 1:
+            # one design: the interleaved kernel (vectorised across states) on the flat (3N,) rows
+            packed = (prep.packed if friction else prep.packed_rigid).reshape(-1)
+            if cf.inverse_dynamics_flat_kernel(packed, qf.reshape(-1), dqf.reshape(-1), ddqf.reshape(-1),
+                                               out.reshape(-1)):
+                _check_angles(float(np.abs(qf[:, 1:]).max()))
+        else:
+            _check_angles(cf.inverse_dynamics_kernel(pf, qf, dqf, ddqf, fv, fc, out))
     else:
         out = _stack(cf.inverse_dynamics_terms(pf.T, *_trig(qf), *dqf.T, *ddqf.T), qf.shape[0])
         out += fv * dqf + fc * np.sign(dqf)
@@ -575,7 +583,7 @@ def forward_dynamics(model: Model, q: ArrayLike, dq: ArrayLike, tau: ArrayLike, 
         Joint accelerations [rad/s²].
     """
     prep = model if type(model) is _DM else prepare(model)
-    if prep.single and type(q) is _ND and type(dq) is _ND and type(tau) is _ND and backend == "auto":
+    if prep.single and type(q) is _ND and q.ndim == 1 and type(dq) is _ND and type(tau) is _ND and backend == "auto":
         out = _empty(_S3)  # one state: as in mass_matrix
         try:
             if (prep._forward_dynamics or _bind(prep, "forward_dynamics"))(
