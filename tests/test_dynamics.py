@@ -148,15 +148,16 @@ def test_numba_and_numpy_backends_agree_on_a_batch():
 
 
 @pytest.mark.skipif(not dyn.HAVE_NUMBA, reason="the interleaved batch kernel is numba's")
-def test_interleaved_tau_kernel_on_ragged_batches_and_large_angles():
+def test_interleaved_kernels_on_ragged_batches_and_large_angles():
     # expected: the numpy backend (np.sin/np.cos, the same generated expressions, another loop) to
     # 1e-14 of the quantity's size, and the slow reference (DH products) on a few states to 1e-10.
-    # The batch sizes straddle the vector width (8 states) and LLVM's unrolled body (16-32): the
-    # vectorised loop and its scalar remainder must agree for every N, 0 and 1 included.
+    # The batch sizes straddle the vector width (8 states), LLVM's unrolled body (16-32) and B's
+    # blocks of cf.BLOCK = 256 states: the vectorised loops, their scalar remainders and a ragged
+    # last block must agree for every N, 0 and 1 included.
     rng = np.random.default_rng(31)
     P = random_params(rng)
     M = dyn.DynamicsModel(P)
-    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 33, 257, 1003):
+    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 33, 255, 256, 257, 513, 1003):
         q, dq, ddq = rng.uniform(-7, 7, (3, n, 3)) * [[[1.0]], [[10.0]], [[100.0]]]
         if n > 2:
             dq[1] = 0.0  # sign(0) = 0 in both backends
@@ -166,16 +167,25 @@ def test_interleaved_tau_kernel_on_ragged_batches_and_large_angles():
             close(tau, dyn.inverse_dynamics(M, q, dq, ddq, friction=friction, backend="numpy"), 1e-14)
             for k in range(min(n, 3)):
                 close(tau[k], ref.inverse_dynamics(P, q[k], dq[k], ddq[k], friction=friction))
-    # the fast sincos keeps ~1 ulp up to MAX_ANGLE inside the kernel (it is not reassociated there)
+        B = dyn.mass_matrix(M, q)
+        assert B.shape == (n, 3, 3)
+        close(B, dyn.mass_matrix(M, q, backend="numpy"), 1e-14)
+        for k in range(min(n, 3)):
+            close(B[k], ref.mass_matrix(P, q[k]))
+    # the fast sincos keeps ~1 ulp up to MAX_ANGLE inside the kernels (it is not reassociated there)
     q, dq, ddq = rng.uniform(-1, 1, (3, 300, 3)) * [[[1e5]], [[10.0]], [[100.0]]]
     close(dyn.inverse_dynamics(M, q, dq, ddq), dyn.inverse_dynamics(M, q, dq, ddq, backend="numpy"), 1e-14)
-    # a non-finite q1 gives NaN (the kernel reads q1 as 0·q1, see its docstring); beyond MAX_ANGLE raises
+    close(dyn.mass_matrix(M, q), dyn.mass_matrix(M, q, backend="numpy"), 1e-14)
+    # a non-finite q1 gives NaN (the kernels read q1 as 0·q1, see their docstrings); beyond MAX_ANGLE raises
     q[5, 0] = np.nan
-    tau = dyn.inverse_dynamics(M, q, dq, ddq)
+    tau, B = dyn.inverse_dynamics(M, q, dq, ddq), dyn.mass_matrix(M, q)
     assert np.isnan(tau[5]).all() and np.isfinite(np.delete(tau, 5, axis=0)).all()
+    assert np.isnan(B[5]).all() and np.isfinite(np.delete(B, 5, axis=0)).all()
     q[7, 2] = 2e5
     with pytest.raises(ValueError, match=r"up to 2e\+05 rad.*wrap the angles"):
         dyn.inverse_dynamics(M, q, dq, ddq)
+    with pytest.raises(ValueError, match=r"up to 2e\+05 rad.*wrap the angles"):
+        dyn.mass_matrix(M, q)
 
 
 # ----------------------------------------------------------------- identities

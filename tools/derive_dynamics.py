@@ -839,6 +839,66 @@ KERNELS = textwrap.dedent('''\
                 out[3 * n + 2] = t3 + f3 * v3 + k3 * sign(v3) + z
             return bad
 
+        mass_matrix_terms_inline = _numba.njit(
+            inline="always", error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"})(
+                mass_matrix_terms)
+
+        @_jit
+        def mass_matrix_flat_kernel(pn, q, out):
+            """B of N states, one design: q is the (N, 3) rows flattened to (3N,), out (N, 3, 3) to (9N,).
+
+            pn: (N_LUMPED,) lumped parameters. Returns 1 if some |q2| or |q3| exceeds MAX_ANGLE.
+
+            As inverse_dynamics_flat_kernel, but nine outputs a state: stored with stride 9, LLVM
+            would scatter them (slow on this machine), so each block of states goes out in two
+            stride-3 steps that it does with shuffles: the rows (b11 b12 b13), (b12 b22 b23),
+            (b13 b23 b33) of each state into three scratch rows, then those into out. Unsigned
+            indices: a signed one that numba cannot prove non-negative gets a wraparound select,
+            and LLVM then leaves the loop scalar. A non-finite q1 gives NaN, as there.
+            """
+            n_all = q.shape[0] // 3
+            bad = 0
+            t = np.empty((3, 3 * BLOCK))
+            r1 = t[0]
+            r2 = t[1]
+            r3 = t[2]
+            one = _numba.uint64(1)
+            two = _numba.uint64(2)
+            three = _numba.uint64(3)
+            for n0 in range(0, n_all, BLOCK):
+                m = _numba.uint64(min(BLOCK, n_all - n0))
+                base = _numba.uint64(n0)
+                for i in range(m):
+                    n = three * (base + i)
+                    x1 = q[n]
+                    x2 = q[n + one]
+                    x3 = q[n + two]
+                    bad |= (abs(x2) > MAX_ANGLE) | (abs(x3) > MAX_ANGLE)
+                    s2, c2 = sincos(x2)
+                    s3, c3 = sincos(x3)
+                    b11, b12, b13, b22, b23, b33 = mass_matrix_terms_inline(pn, c2, s2, c3, s3)
+                    z = 0.0 * x1
+                    b12 += z
+                    b13 += z
+                    b23 += z
+                    j = three * i
+                    r1[j] = b11 + z
+                    r1[j + one] = b12
+                    r1[j + two] = b13
+                    r2[j] = b12
+                    r2[j + one] = b22 + z
+                    r2[j + two] = b23
+                    r3[j] = b13
+                    r3[j + one] = b23
+                    r3[j + two] = b33 + z
+                k0 = three * three * base
+                for j in range(three * m):
+                    k = k0 + three * j
+                    out[k] = r1[j]
+                    out[k + one] = r2[j]
+                    out[k + two] = r3[j]
+            return bad
+
 ''')
 
 

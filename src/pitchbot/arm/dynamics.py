@@ -404,7 +404,11 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
     if _use_numba(backend):
         out = np.empty((qf.shape[0], 3, 3))
-        _check_angles(cf.mass_matrix_kernel(pf, qf, out))
+        if pf.shape[0] == 1:  # one design: the interleaved kernel, as in inverse_dynamics
+            if cf.mass_matrix_flat_kernel(pf[0], qf.reshape(-1), out.reshape(-1)):
+                _check_angles(float(np.abs(qf[:, 1:]).max()))
+        else:
+            _check_angles(cf.mass_matrix_kernel(pf, qf, out))
     else:
         out = _stack(cf.mass_matrix_terms(pf.T, *_trig(qf)), qf.shape[0])[:, _UPPER]
     return out.reshape(batch + (3, 3))
