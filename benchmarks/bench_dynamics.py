@@ -126,6 +126,33 @@ def prange_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
     return tau, mass
 
 
+def floor_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
+    """Memory floors: stream the bytes of τ and B (in and out, flat (3N,) / (9N,)) with no arithmetic.
+
+    τ reads q, dq, ddq (72 B a state) and writes 24 B; B reads q (24 B) and writes 72 B. These
+    loops move the same bytes in contiguous, vectorised streams (stride 1 in, stride 3 out for
+    B, which LLVM writes with shuffles), so a kernel that computes can approach them but not
+    beat them.
+    """
+    import numba
+
+    @numba.njit(error_model="numpy")
+    def stream_tau(q, dq, ddq, out):  # pragma: no cover - compiled
+        for k in range(q.shape[0]):
+            out[k] = q[k] + dq[k] + ddq[k]
+
+    @numba.njit(error_model="numpy")
+    def stream_b(q, out):  # pragma: no cover - compiled
+        three = numba.uint64(3)
+        for j in range(numba.uint64(q.shape[0])):
+            v = q[j]
+            out[three * j] = v
+            out[three * j + numba.uint64(1)] = v
+            out[three * j + numba.uint64(2)] = v
+
+    return stream_tau, stream_b
+
+
 def single_state(n_calls: int, n_rounds: int, clock: Callable[[], float]) -> dict[str, float]:
     """The single-state section: kernel, core call, Arm method and Pinocchio, ns per call."""
     arm = Arm.default()
@@ -250,6 +277,36 @@ def main(argv: list[str] | None = None) -> None:
                                    (f"mass_matrix      {backend}, batch {n}", run_mm, "crba")):
                 contenders[label], per_state[label] = fn, n * calls
                 keys.append((label, key))
+    floors: list[tuple[str, str]] = []
+    if dyn.HAVE_NUMBA:
+        # what bounds the batched kernels: the same bytes streamed (memory), and the kernels on a
+        # batch that stays in cache (2048 states, 200 kB: L2), called big // 2048 times (compute)
+        stream_tau, stream_b = floor_kernels()
+        flat = [a.reshape(-1) for a in (q, dq, ddq)]
+        stream_tau(*flat, np.empty(3 * big))
+        stream_b(flat[0], np.empty(9 * big))
+        hot, reps = 2048, max(1, big // 2048)
+        pk, pl = M.packed.copy(), M.lumped.copy()
+        hot_q, hot_dq, hot_ddq = (a[:hot].reshape(-1).copy() for a in (q, dq, ddq))
+        hot_t, hot_b = np.empty(3 * hot), np.empty(9 * hot)
+
+        def hot_tau() -> None:
+            for _ in range(reps):
+                cf.inverse_dynamics_flat_kernel(pk, hot_q, hot_dq, hot_ddq, hot_t)
+
+        def hot_mass() -> None:
+            for _ in range(reps):
+                cf.mass_matrix_flat_kernel(pl, hot_q, hot_b)
+
+        hot_tau()
+        hot_mass()
+        for label, fn, n_states, key in (
+                ("memory floor tau: 72 B in, 24 B out", lambda: stream_tau(*flat, np.empty(3 * big)), big, "rnea"),
+                ("memory floor B:   24 B in, 72 B out", lambda: stream_b(flat[0], np.empty(9 * big)), big, "crba"),
+                (f"tau kernel, {hot} states in cache", hot_tau, hot * reps, "rnea"),
+                (f"B kernel,   {hot} states in cache", hot_mass, hot * reps, "crba")):
+            contenders[label], per_state[label] = fn, n_states
+            floors.append((label, key))
     if args.prange and dyn.HAVE_NUMBA:
         t0 = time.perf_counter()
         tau_par, mass_par = prange_kernels()
@@ -279,7 +336,7 @@ def main(argv: list[str] | None = None) -> None:
     for label in ("pinocchio rnea, Python loop", "pinocchio crba, Python loop"):
         if label in t:
             print(f"{label:42s} {t[label] * 1e9:9.1f} ns")
-    for label, key in keys + [("reference inverse_dynamics (slow)", "rnea")]:
+    for label, key in keys + floors + [("reference inverse_dynamics (slow)", "rnea")]:
         tt = t_ref if label.startswith("reference") else t[label]
         ratio = f"{base[key] / tt:10.1f}x vs {key}" if base.get(key) else ""
         print(f"{label:42s} {tt * 1e9:9.1f} ns  {ratio}")
@@ -307,6 +364,11 @@ def main(argv: list[str] | None = None) -> None:
         ratio = theirs / ts[ours_k] if theirs else None
         rows.append(Row(key, "ns/call", ts[ours_k] * 1e9, theirs and theirs * 1e9, ratio, TARGETS[key],
                         None if ratio is None else ratio >= 1.0, "Arm.default(), one state"))
+    for (label, key), figure in zip(floors, ("batched_id_memory_floor", "batched_mm_memory_floor",
+                                             "batched_id_in_cache", "batched_mm_in_cache")):
+        theirs = base.get(key)
+        rows.append(Row(figure, "ns/state", t[label] * 1e9, theirs and theirs * 1e9, theirs and theirs / t[label],
+                        note=label + ": what bounds the batched figure"))
     rows.append(Row("dynamics_first_call", "s", warm, note="warm-up incl. numba JIT or cache load, not in the medians"))
     report("dynamics", "pitchbot.arm.dynamics against Pinocchio", rows, quick=args.quick, numba=dyn.HAVE_NUMBA,
            clock="thread_time" if args.cpu_time else "perf_counter", load_before=load_before, load_after=load_after,

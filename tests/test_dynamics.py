@@ -152,12 +152,13 @@ def test_interleaved_kernels_on_ragged_batches_and_large_angles():
     # expected: the numpy backend (np.sin/np.cos, the same generated expressions, another loop) to
     # 1e-14 of the quantity's size, and the slow reference (DH products) on a few states to 1e-10.
     # The batch sizes straddle the vector width (8 states), LLVM's unrolled body (16-32) and B's
-    # blocks of cf.BLOCK = 256 states: the vectorised loops, their scalar remainders and a ragged
-    # last block must agree for every N, 0 and 1 included.
+    # blocks of cf.FLAT_BLOCK = 32 states: the vectorised loops, their scalar remainders and a
+    # ragged last block must agree for every N, 0 and 1 included.
     rng = np.random.default_rng(31)
     P = random_params(rng)
     M = dyn.DynamicsModel(P)
-    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 33, 255, 256, 257, 513, 1003):
+    assert cf.FLAT_BLOCK == 32  # the sizes below straddle its multiples
+    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 257, 1003):
         q, dq, ddq = rng.uniform(-7, 7, (3, n, 3)) * [[[1.0]], [[10.0]], [[100.0]]]
         if n > 2:
             dq[1] = 0.0  # sign(0) = 0 in both backends

@@ -383,6 +383,10 @@ def ldl_solve(b11, b12, b13, b22, b23, b33, r1, r2, r3):
 
 
 BLOCK = 256  # states per block: the block's scratch arrays stay in L1 cache
+# states per block of mass_matrix_flat_kernel: at 1e5 states 32 was 15-25 % faster than 256
+# (measured under load; perhaps the out-of-order core then overlaps one block's stores with
+# the next block's arithmetic), and as fast on a batch that stays in cache
+FLAT_BLOCK = 32
 
 
 if HAVE_NUMBA:
@@ -624,23 +628,24 @@ if HAVE_NUMBA:
         pn: (N_LUMPED,) lumped parameters. Returns 1 if some |q2| or |q3| exceeds MAX_ANGLE.
 
         As inverse_dynamics_flat_kernel, but nine outputs a state: stored with stride 9, LLVM
-        would scatter them (slow on this machine), so each block of states goes out in two
-        stride-3 steps that it does with shuffles: the rows (b11 b12 b13), (b12 b22 b23),
-        (b13 b23 b33) of each state into three scratch rows, then those into out. Unsigned
-        indices: a signed one that numba cannot prove non-negative gets a wraparound select,
-        and LLVM then leaves the loop scalar. A non-finite q1 gives NaN, as there.
+        scatters them (measured 22 against 13 ns a state at 1e5), so each block of FLAT_BLOCK
+        states goes out in two stride-3 steps that it does with shuffles: the rows
+        (b11 b12 b13), (b12 b22 b23), (b13 b23 b33) of each state into three scratch rows, then
+        those into out. Unsigned indices: a signed one that numba cannot prove non-negative
+        gets a wraparound select, and LLVM then leaves the loop scalar. A non-finite q1 gives
+        NaN, as there.
         """
         n_all = q.shape[0] // 3
         bad = 0
-        t = np.empty((3, 3 * BLOCK))
+        t = np.empty((3, 3 * FLAT_BLOCK))
         r1 = t[0]
         r2 = t[1]
         r3 = t[2]
         one = _numba.uint64(1)
         two = _numba.uint64(2)
         three = _numba.uint64(3)
-        for n0 in range(0, n_all, BLOCK):
-            m = _numba.uint64(min(BLOCK, n_all - n0))
+        for n0 in range(0, n_all, FLAT_BLOCK):
+            m = _numba.uint64(min(FLAT_BLOCK, n_all - n0))
             base = _numba.uint64(n0)
             for i in range(m):
                 n = three * (base + i)
