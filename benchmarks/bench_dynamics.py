@@ -261,6 +261,7 @@ def main(argv: list[str] | None = None) -> None:
         err = np.abs(dyn.inverse_dynamics(M, q1, v1, a1, friction=False)
                      - pin.rnea(model, data, q1, v1, a1) - extra @ a1).max()
     keys: list[tuple[str, str]] = []
+    slow: dict[str, Callable[[], object]] = {}  # the numpy backend: timed in rounds of its own, see below
     for n in (big, small):
         qs, dqs, ddqs = q[:n], dq[:n], ddq[:n]
         calls = max(1, big // n)  # time several calls of a small batch: each timing covers ~big states
@@ -275,7 +276,7 @@ def main(argv: list[str] | None = None) -> None:
 
             for label, fn, key in ((f"inverse_dynamics {backend}, batch {n}", run_id, "rnea"),
                                    (f"mass_matrix      {backend}, batch {n}", run_mm, "crba")):
-                contenders[label], per_state[label] = fn, n * calls
+                (slow if backend == "numpy" else contenders)[label], per_state[label] = fn, n * calls
                 keys.append((label, key))
     floors: list[tuple[str, str]] = []
     if dyn.HAVE_NUMBA:
@@ -324,13 +325,22 @@ def main(argv: list[str] | None = None) -> None:
             keys.append((label, key))
     med = alternate(contenders, n_rounds, clock=clock)
     t = {k: v / per_state[k] for k, v in med.items()}
+    # The numpy backend alternates with Pinocchio's loops in rounds of its own: its temporaries
+    # (hundreds of MB at 1e5 states) make glibc hand memory back to the OS, and in shared rounds the
+    # numba kernels' next output page-faulted (measured: 570 faults, about 1 ms, per mass_matrix
+    # call at 1e5 states), a cost of the numpy rows, not of the kernels.
+    pin_loops = {k: f for k, f in contenders.items() if k.startswith("pinocchio")}
+    t_np = {k: v / per_state[k] for k, v in alternate({**pin_loops, **slow}, n_rounds, clock=clock).items()}
+    t.update({k: t_np[k] for k in slow})
+    base_np = {"rnea": t_np.get("pinocchio rnea, Python loop"), "crba": t_np.get("pinocchio crba, Python loop")}
     t_ref = alternate({"ref": lambda: [ref.inverse_dynamics(P, q[i], dq[i], ddq[i]) for i in range(n_ref)]},
                    1, clock=clock)["ref"] / n_ref
 
     print(f"pitchbot.arm.dynamics benchmark ({'quick' if args.quick else 'full'}; numba: {dyn.HAVE_NUMBA}; "
           f"clock: {'thread CPU time' if args.cpu_time else 'wall'}; "
           f"warm-up incl. JIT/cache load {warm:.2f} s)")
-    print(f"\nbatched, median of {n_rounds} rounds; Pinocchio loop over {n_pin} states timed in the same rounds:")
+    print(f"\nbatched, median of {n_rounds} rounds; Pinocchio loop over {n_pin} states timed in the same rounds "
+          f"(numpy rows: in rounds of their own, again with Pinocchio's loop):")
     print(f"{'':42s} {'per state':>12s}  {'Pinocchio time / ours':>22s}")
     base = {"rnea": t.get("pinocchio rnea, Python loop"), "crba": t.get("pinocchio crba, Python loop")}
     for label in ("pinocchio rnea, Python loop", "pinocchio crba, Python loop"):
@@ -338,7 +348,8 @@ def main(argv: list[str] | None = None) -> None:
             print(f"{label:42s} {t[label] * 1e9:9.1f} ns")
     for label, key in keys + floors + [("reference inverse_dynamics (slow)", "rnea")]:
         tt = t_ref if label.startswith("reference") else t[label]
-        ratio = f"{base[key] / tt:10.1f}x vs {key}" if base.get(key) else ""
+        b = base_np if label in slow else base
+        ratio = f"{b[key] / tt:10.1f}x vs {key}" if b.get(key) else ""
         print(f"{label:42s} {tt * 1e9:9.1f} ns  {ratio}")
     if have_pin:
         print(f"check: |tau_pitchbot - (rnea + Siciliano rotor terms)| = {err:.2e} N·m")

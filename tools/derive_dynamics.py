@@ -854,7 +854,7 @@ KERNELS = textwrap.dedent('''\
             pn: (N_LUMPED,) lumped parameters. Returns 1 if some |q2| or |q3| exceeds MAX_ANGLE.
 
             As inverse_dynamics_flat_kernel, but nine outputs a state: stored with stride 9, LLVM
-            scatters them (measured 22 against 13 ns a state at 1e5), so each block of FLAT_BLOCK
+            scatters them (measured 22 ns a state at 1e5, the blocked kernel 13), so each block of FLAT_BLOCK
             states goes out in two stride-3 steps that it does with shuffles: the rows
             (b11 b12 b13), (b12 b22 b23), (b13 b23 b33) of each state into three scratch rows, then
             those into out. Unsigned indices: a signed one that numba cannot prove non-negative
