@@ -6,6 +6,10 @@ triggers numba's JIT:
 * batched: time per state of inverse dynamics and the mass matrix (numba and numpy backends,
   batch 10⁵ and 10³, on a prepared :class:`~pitchbot.arm.dynamics.DynamicsModel`) against
   Pinocchio's ``rnea``/``crba`` in a Python loop over the same states, and the slow reference;
+  with what bounds the batched figures, in the same rounds: the memory floor (the same bytes
+  streamed in and out, no arithmetic, :func:`floor_kernels`) and the kernels on a batch of
+  2048 states that stays in cache (the compute floor). The numpy rows alternate with
+  Pinocchio's loop in rounds of their own (see the comment in :func:`main`);
 * single state: ns per call of the raw compiled one-state kernel, the core call on a prepared
   model (``dynamics.inverse_dynamics(model, q, dq, ddq)``, ``dynamics.mass_matrix(model, q)``),
   :meth:`Arm.inverse_dynamics` / :meth:`Arm.mass_matrix` of the default design, and
@@ -27,7 +31,7 @@ time leaves out the slices the OS gives other processes, which wall time charges
 same public per-state expressions, against the serial kernels in the same rounds. It compiles
 for about half a minute, and is not the default because it is slower on a loaded machine.
 
-    python benchmarks/bench_dynamics.py           # about a minute
+    python benchmarks/bench_dynamics.py           # about 15 s
     python benchmarks/bench_dynamics.py --quick   # smoke run, a few seconds
     python benchmarks/bench_dynamics.py --quick --cpu-time
     python benchmarks/bench_dynamics.py --quick --prange

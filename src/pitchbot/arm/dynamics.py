@@ -25,31 +25,38 @@ cos/sin of 2q2, q2 + q3, 2q2 + q3, 2q2 + 2q3, … .
 Each design is first reduced to 19 *lumped parameters*. They are computed with numpy over
 design batches, once, by :class:`DynamicsModel` (the prepared model: Pinocchio's ``Model``,
 held by the caller, e.g. :meth:`pitchbot.arm.design.Arm.dynamics_model`). A state then costs one sincos of
-q2 and one of q3, plus about 50 flops for B or 150 for τ. The loops over the batch are
-compiled with numba (``@njit(cache=True)``). They process blocks of 256 states, use an
-in-house branch-free sincos (Cody–Waite reduction and Taylor polynomials) that vectorises, and
-allow reassociation of sums but not ``nnan``/``ninf``, so NaN still propagates.
+q2 and one of q3 (about 40 flops each), plus about 50 flops for B or 150 for τ. The loops over
+the batch are compiled with numba (``@njit(cache=True)``), use an in-house branch-free sincos
+(Cody–Waite reduction and Taylor polynomials) that vectorises, and allow reassociation of sums
+but not ``nnan``/``ninf``, so NaN still propagates.
 
-Measured with ``python benchmarks/bench_dynamics.py`` on the 2-core development machine, one
-thread, per state at batch 10⁵, against Pinocchio 4.1's ``rnea``/``crba`` called per state from
-Python in the same run (about 650 ns and 450 ns):
+For one design (the common case) τ and B run *interleaved* kernels
+(``closed_form.inverse_dynamics_flat_kernel``, ``mass_matrix_flat_kernel``): the (N, 3) rows
+are read as flat arrays with a constant stride of 3, the generated expressions are inlined in
+numba's IR, and LLVM vectorises the whole per-state body across states (8 states to an
+AVX-512 register). The structure-of-arrays transposes happen in registers (shuffles), not in
+scratch blocks; B's nine outputs a state go out in two stride-3 steps through a block of 32
+states, because stored with stride 9 LLVM scatters them (slow). To make the three angles of a
+state one load group (shuffles, not gathers) the kernels read q1 too, which the dynamics do
+not depend on: it enters as 0·q1, so a non-finite q1 gives NaN. One design per state takes
+the blocked kernels (blocks of 256 states, sincos of a block first, then the closed form per
+state, not vectorised across states).
 
-* numba: inverse dynamics 19–21 ns (31–34×), mass matrix 11–13 ns (32–39×);
-* the same closed form in plain numpy: about 250 ns and 130 ns (2.5× and 3.5×).
-
-Numpy falls well short of the 30× target, so numba is the default.
+Measured with ``python benchmarks/bench_dynamics.py --cpu-time`` on the 2-core development
+machine (shared, load average 2.3–2.8), one thread, per state at batch 10⁵, against
+Pinocchio 4.1's ``rnea``/``crba`` called per state from Python in the same rounds (1.1–1.8 µs
+and 0.8–1.2 µs under that load), three runs: inverse dynamics 11–14 ns (96–130×), mass
+matrix 10–15 ns (71–81×). What bounds them, in the same runs: streaming the same bytes in
+and out with no arithmetic takes 4–5 ns a state for either, and the kernels on a batch that
+stays in cache take 10–12 ns, so both are compute-bound (about 250 flops a state for τ, 140
+for B, with the shuffles on top); about half of B's time is its two sincos. The blocked
+kernels that ``main`` used, run alternately with these: 34–38 ns (τ, 33–37×) and 24–31 ns
+(B, 25–47×). The same closed form in plain numpy takes about 440 ns and 190 ns.
 
 The batch loops stay serial. Spreading the blocks over both cores with ``numba.prange``
 (``bench_dynamics.py --prange``) gave the same numbers and, at 10⁴ states with the shared
 machine under a load average of 9–10, was 88× (τ) and 210× (B) slower in the median round (the worker
-threads wait for a core), and it compiles for some 20 s more. The per-state closed form is not
-vectorised across states (LLVM emits it in scalar instructions; only the sincos loops use
-vector registers), and a structure-of-arrays scratch block for the rates made it slower, not
-faster (measured 42 against 35 ns a state). Inlining the expressions in numba's IR
-(``inline="always"``) does let LLVM vectorise a loop over structure-of-arrays inputs (τ's
-expressions alone: 18 → 3.6 ns a state, the same numbers), but inside these kernels, with
-(N, 3) states in and out, it gained 5–13 % for τ (15 % with scratch blocks for the rates) and
-nothing for B, for about 1 s more compile time: not adopted.
+threads wait for a core), and it compiles for some 20 s more.
 
 A single state on a prepared model ((3,) float64 inputs, on one design) goes straight to a
 one-state kernel compiled for one fixed signature
@@ -64,6 +71,7 @@ instead of a model, every call first prepares it (about 0.2 ms): prepare once.
 
 JIT cost: the first use in a fresh environment compiles the kernels it calls, each on first
 use (measured under load: the τ batch kernel 4 s, B and g 1.5–2 s, a one-state kernel 2 s,
+the interleaved τ and B kernels 4.3 s and 2.1 s, about as long as the blocked ones,
 plus numba's own start-up of about 1.5 s that a later process pays too). The B, g and U batch
 kernels have one loop, not a copy per parameter layout: as fast, and half the compile time.
 numba caches the compiled code on disk (``cache=True``): in ``__pycache__`` next to this
