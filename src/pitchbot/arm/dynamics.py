@@ -71,7 +71,8 @@ instead of a model, every call first prepares it (about 0.2 ms): prepare once.
 
 JIT cost: the first use in a fresh environment compiles the kernels it calls, each on first
 use (measured under load: the τ batch kernel 4 s, B and g 1.5–2 s, a one-state kernel 2 s,
-the interleaved τ and B kernels 4.3 s and 2.1 s, about as long as the blocked ones,
+the interleaved τ and B kernels 1.9–2.0 s and 1.8–2.0 s once sincos is compiled (the blocked
+ones 3.6–3.9 s and 1.2–1.6 s),
 plus numba's own start-up of about 1.5 s that a later process pays too). The B, g and U batch
 kernels have one loop, not a copy per parameter layout: as fast, and half the compile time.
 numba caches the compiled code on disk (``cache=True``): in ``__pycache__`` next to this
