@@ -38,9 +38,9 @@ AVX-512 register). The structure-of-arrays transposes happen in registers (shuff
 scratch blocks; B's nine outputs a state go out in two stride-3 steps through a block of 32
 states, because stored with stride 9 LLVM scatters them (slow). To make the three angles of a
 state one load group (shuffles, not gathers) the kernels read q1 too, which the dynamics do
-not depend on: it enters as 0·q1, so a non-finite q1 gives NaN. One design per state takes
-the blocked kernels (blocks of 256 states, sincos of a block first, then the closed form per
-state, not vectorised across states).
+not depend on: it enters as 0·q1, so a non-finite q1 gives NaN (the other paths ignore q1).
+One design per state takes the blocked kernels (blocks of 256 states, sincos of a block
+first, then the closed form per state, not vectorised across states).
 
 Measured with ``python benchmarks/bench_dynamics.py --cpu-time`` on the 2-core development
 machine (shared, load average 2.3–2.8), one thread, per state at batch 10⁵, against
