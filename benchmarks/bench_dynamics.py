@@ -6,6 +6,10 @@ triggers numba's JIT:
 * batched: time per state of inverse dynamics and the mass matrix (numba and numpy backends,
   batch 10⁵ and 10³, on a prepared :class:`~pitchbot.arm.dynamics.DynamicsModel`) against
   Pinocchio's ``rnea``/``crba`` in a Python loop over the same states, and the slow reference;
+  with what bounds the batched figures, in the same rounds: the memory floor (the same bytes
+  streamed in and out, no arithmetic, :func:`floor_kernels`) and the kernels on a batch of
+  2048 states that stays in cache (the compute floor). The numpy rows alternate with
+  Pinocchio's loop in rounds of their own (see the comment in :func:`main`);
 * single state: ns per call of the raw compiled one-state kernel, the core call on a prepared
   model (``dynamics.inverse_dynamics(model, q, dq, ddq)``, ``dynamics.mass_matrix(model, q)``),
   :meth:`Arm.inverse_dynamics` / :meth:`Arm.mass_matrix` of the default design, and
@@ -27,7 +31,7 @@ time leaves out the slices the OS gives other processes, which wall time charges
 same public per-state expressions, against the serial kernels in the same rounds. It compiles
 for about half a minute, and is not the default because it is slower on a loaded machine.
 
-    python benchmarks/bench_dynamics.py           # about a minute
+    python benchmarks/bench_dynamics.py           # about 15 s
     python benchmarks/bench_dynamics.py --quick   # smoke run, a few seconds
     python benchmarks/bench_dynamics.py --quick --cpu-time
     python benchmarks/bench_dynamics.py --quick --prange
@@ -124,6 +128,33 @@ def prange_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
                 out[n, 2, 0], out[n, 2, 1], out[n, 2, 2] = b13, b23, b33
 
     return tau, mass
+
+
+def floor_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
+    """Memory floors: stream the bytes of τ and B (in and out, flat (3N,) / (9N,)) with no arithmetic.
+
+    τ reads q, dq, ddq (72 B a state) and writes 24 B; B reads q (24 B) and writes 72 B. These
+    loops move the same bytes in contiguous, vectorised streams (stride 1 in, stride 3 out for
+    B, which LLVM writes with shuffles), so a kernel that computes can approach them but not
+    beat them.
+    """
+    import numba
+
+    @numba.njit(error_model="numpy")
+    def stream_tau(q, dq, ddq, out):  # pragma: no cover - compiled
+        for k in range(q.shape[0]):
+            out[k] = q[k] + dq[k] + ddq[k]
+
+    @numba.njit(error_model="numpy")
+    def stream_b(q, out):  # pragma: no cover - compiled
+        three = numba.uint64(3)
+        for j in range(numba.uint64(q.shape[0])):
+            v = q[j]
+            out[three * j] = v
+            out[three * j + numba.uint64(1)] = v
+            out[three * j + numba.uint64(2)] = v
+
+    return stream_tau, stream_b
 
 
 def single_state(n_calls: int, n_rounds: int, clock: Callable[[], float]) -> dict[str, float]:
@@ -234,6 +265,7 @@ def main(argv: list[str] | None = None) -> None:
         err = np.abs(dyn.inverse_dynamics(M, q1, v1, a1, friction=False)
                      - pin.rnea(model, data, q1, v1, a1) - extra @ a1).max()
     keys: list[tuple[str, str]] = []
+    slow: dict[str, Callable[[], object]] = {}  # the numpy backend: timed in rounds of its own, see below
     for n in (big, small):
         qs, dqs, ddqs = q[:n], dq[:n], ddq[:n]
         calls = max(1, big // n)  # time several calls of a small batch: each timing covers ~big states
@@ -248,8 +280,38 @@ def main(argv: list[str] | None = None) -> None:
 
             for label, fn, key in ((f"inverse_dynamics {backend}, batch {n}", run_id, "rnea"),
                                    (f"mass_matrix      {backend}, batch {n}", run_mm, "crba")):
-                contenders[label], per_state[label] = fn, n * calls
+                (slow if backend == "numpy" else contenders)[label], per_state[label] = fn, n * calls
                 keys.append((label, key))
+    floors: list[tuple[str, str]] = []
+    if dyn.HAVE_NUMBA:
+        # what bounds the batched kernels: the same bytes streamed (memory), and the kernels on a
+        # batch that stays in cache (2048 states, 200 kB: L2), called big // 2048 times (compute)
+        stream_tau, stream_b = floor_kernels()
+        flat = [a.reshape(-1) for a in (q, dq, ddq)]
+        stream_tau(*flat, np.empty(3 * big))
+        stream_b(flat[0], np.empty(9 * big))
+        hot, reps = 2048, max(1, big // 2048)
+        pk, pl = M.packed.copy(), M.lumped.copy()
+        hot_q, hot_dq, hot_ddq = (a[:hot].reshape(-1).copy() for a in (q, dq, ddq))
+        hot_t, hot_b = np.empty(3 * hot), np.empty(9 * hot)
+
+        def hot_tau() -> None:
+            for _ in range(reps):
+                cf.inverse_dynamics_flat_kernel(pk, hot_q, hot_dq, hot_ddq, hot_t)
+
+        def hot_mass() -> None:
+            for _ in range(reps):
+                cf.mass_matrix_flat_kernel(pl, hot_q, hot_b)
+
+        hot_tau()
+        hot_mass()
+        for label, fn, n_states, key in (
+                ("memory floor tau: 72 B in, 24 B out", lambda: stream_tau(*flat, np.empty(3 * big)), big, "rnea"),
+                ("memory floor B:   24 B in, 72 B out", lambda: stream_b(flat[0], np.empty(9 * big)), big, "crba"),
+                (f"tau kernel, {hot} states in cache", hot_tau, hot * reps, "rnea"),
+                (f"B kernel,   {hot} states in cache", hot_mass, hot * reps, "crba")):
+            contenders[label], per_state[label] = fn, n_states
+            floors.append((label, key))
     if args.prange and dyn.HAVE_NUMBA:
         t0 = time.perf_counter()
         tau_par, mass_par = prange_kernels()
@@ -267,21 +329,31 @@ def main(argv: list[str] | None = None) -> None:
             keys.append((label, key))
     med = alternate(contenders, n_rounds, clock=clock)
     t = {k: v / per_state[k] for k, v in med.items()}
+    # The numpy backend alternates with Pinocchio's loops in rounds of its own: its temporaries
+    # (hundreds of MB at 1e5 states) make glibc hand memory back to the OS, and in shared rounds the
+    # numba kernels' next output page-faulted (measured: 570 faults, about 1 ms, per mass_matrix
+    # call at 1e5 states), a cost of the numpy rows, not of the kernels.
+    pin_loops = {k: f for k, f in contenders.items() if k.startswith("pinocchio")}
+    t_np = {k: v / per_state[k] for k, v in alternate({**pin_loops, **slow}, n_rounds, clock=clock).items()}
+    t.update({k: t_np[k] for k in slow})
+    base_np = {"rnea": t_np.get("pinocchio rnea, Python loop"), "crba": t_np.get("pinocchio crba, Python loop")}
     t_ref = alternate({"ref": lambda: [ref.inverse_dynamics(P, q[i], dq[i], ddq[i]) for i in range(n_ref)]},
                    1, clock=clock)["ref"] / n_ref
 
     print(f"pitchbot.arm.dynamics benchmark ({'quick' if args.quick else 'full'}; numba: {dyn.HAVE_NUMBA}; "
           f"clock: {'thread CPU time' if args.cpu_time else 'wall'}; "
           f"warm-up incl. JIT/cache load {warm:.2f} s)")
-    print(f"\nbatched, median of {n_rounds} rounds; Pinocchio loop over {n_pin} states timed in the same rounds:")
+    print(f"\nbatched, median of {n_rounds} rounds; Pinocchio loop over {n_pin} states timed in the same rounds "
+          f"(numpy rows: in rounds of their own, again with Pinocchio's loop):")
     print(f"{'':42s} {'per state':>12s}  {'Pinocchio time / ours':>22s}")
     base = {"rnea": t.get("pinocchio rnea, Python loop"), "crba": t.get("pinocchio crba, Python loop")}
     for label in ("pinocchio rnea, Python loop", "pinocchio crba, Python loop"):
         if label in t:
             print(f"{label:42s} {t[label] * 1e9:9.1f} ns")
-    for label, key in keys + [("reference inverse_dynamics (slow)", "rnea")]:
+    for label, key in keys + floors + [("reference inverse_dynamics (slow)", "rnea")]:
         tt = t_ref if label.startswith("reference") else t[label]
-        ratio = f"{base[key] / tt:10.1f}x vs {key}" if base.get(key) else ""
+        b = base_np if label in slow else base
+        ratio = f"{b[key] / tt:10.1f}x vs {key}" if b.get(key) else ""
         print(f"{label:42s} {tt * 1e9:9.1f} ns  {ratio}")
     if have_pin:
         print(f"check: |tau_pitchbot - (rnea + Siciliano rotor terms)| = {err:.2e} N·m")
@@ -307,6 +379,11 @@ def main(argv: list[str] | None = None) -> None:
         ratio = theirs / ts[ours_k] if theirs else None
         rows.append(Row(key, "ns/call", ts[ours_k] * 1e9, theirs and theirs * 1e9, ratio, TARGETS[key],
                         None if ratio is None else ratio >= 1.0, "Arm.default(), one state"))
+    for (label, key), figure in zip(floors, ("batched_id_memory_floor", "batched_mm_memory_floor",
+                                             "batched_id_in_cache", "batched_mm_in_cache")):
+        theirs = base.get(key)
+        rows.append(Row(figure, "ns/state", t[label] * 1e9, theirs and theirs * 1e9, theirs and theirs / t[label],
+                        note=label + ": what bounds the batched figure"))
     rows.append(Row("dynamics_first_call", "s", warm, note="warm-up incl. numba JIT or cache load, not in the medians"))
     report("dynamics", "pitchbot.arm.dynamics against Pinocchio", rows, quick=args.quick, numba=dyn.HAVE_NUMBA,
            clock="thread_time" if args.cpu_time else "perf_counter", load_before=load_before, load_after=load_after,
