@@ -223,9 +223,11 @@ class ThrowOCP:
         w = ca.vertcat(ca.reshape(X, -1, 1), ca.reshape(U, -1, 1), T)
         self._g_bounds = (np.array(lbg), np.array(ubg))
         nlp = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": P}
-        # an infeasible release state shows within ~150 iterations; stop there and try the next one
+        # an infeasible release state shows within ~150 iterations; stop there and try the next one.
+        # An iteration budget, not a CPU-time cap: the same problem then stops at the same point
+        # however loaded the machine is (the 54 benchmark cases take at most 170 iterations a solve)
         common: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 200,
-                  "ipopt.max_cpu_time": 2.0, "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4}
+                  "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4}
         self.solver = ca.nlpsol("throw", "ipopt", nlp, {**common, "ipopt.mu_strategy": "adaptive"})
         # from a neighbouring solution: start close to the central path (small μ, primal-dual start)
         self.warm_solver = ca.nlpsol("throw_warm", "ipopt", nlp, {

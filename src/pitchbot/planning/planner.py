@@ -118,8 +118,9 @@ class PlanInfeasible(PlanError):
         super().__init__(f"infeasible: joint {joint} {limit} {need}. Fix: {fix}.{also}")
 
 
-#: IPOPT's return statuses for a solve ended by its own caps (``ipopt.max_cpu_time``,
-#: ``max_iter``: :class:`pitchbot.planning.motion.ThrowOCP`), not by a limit of the design.
+#: IPOPT's return statuses for a solve ended by a cap (``ipopt.max_iter`` in
+#: :class:`pitchbot.planning.motion.ThrowOCP`; the time caps for a caller's own options), not by
+#: a limit of the design.
 SOLVER_CAPS = frozenset({"Maximum_CpuTime_Exceeded", "Maximum_Iterations_Exceeded", "Maximum_WallTime_Exceeded"})
 
 
