@@ -157,6 +157,20 @@ def floor_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
     return stream_tau, stream_b
 
 
+def dispatch_floor() -> Callable[..., bool]:
+    """A compiled function of the raw τ kernel's five arrays that does no dynamics: with its
+    ``np.empty(3)``, the least a call from Python into a Numba kernel costs (what bounds the
+    single-state figures)."""
+    import numba
+
+    @numba.njit
+    def touch(p: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, out: np.ndarray) -> bool:
+        out[0] = p[0] + q[0] + dq[0] + ddq[0]
+        return True
+
+    return touch  # type: ignore[no-any-return]
+
+
 def single_state(n_calls: int, n_rounds: int, clock: Callable[[], float]) -> dict[str, float]:
     """The single-state section: kernel, core call, Arm method and Pinocchio, ns per call."""
     arm = Arm.default()
@@ -170,6 +184,8 @@ def single_state(n_calls: int, n_rounds: int, clock: Callable[[], float]) -> dic
         k_tau, k_b = cf.single_state_kernel("inverse_dynamics"), cf.single_state_kernel("mass_matrix")
         c["kernel tau"] = lambda: k_tau(packed, q, dq, ddq, np.empty(3))
         c["kernel B"] = lambda: k_b(packed, q, np.empty((3, 3)))
+        floor = dispatch_floor()
+        c["floor"] = lambda: floor(packed, q, dq, ddq, np.empty(3))
     c["core tau"] = lambda: dyn.inverse_dynamics(model, q, dq, ddq)
     c["core B"] = lambda: dyn.mass_matrix(model, q)
     c["Arm tau"] = lambda: arm.inverse_dynamics(q, dq, ddq)
@@ -189,7 +205,10 @@ def single_state(n_calls: int, n_rounds: int, clock: Callable[[], float]) -> dic
               "core tau": "dynamics.inverse_dynamics(model, ...)",
               "Arm tau": "Arm.inverse_dynamics(q, dq, ddq)", "pinocchio rnea": "pinocchio.rnea",
               "kernel B": "mass_matrix_into + np.empty (raw kernel)", "core B": "dynamics.mass_matrix(model, q)",
-              "Arm B": "Arm.mass_matrix(q)", "pinocchio crba": "pinocchio.crba"}
+              "Arm B": "Arm.mass_matrix(q)", "pinocchio crba": "pinocchio.crba",
+              "floor": "a Numba call of the same 5 arrays, no dynamics"}
+    if "floor" in t:
+        print(f"  {labels['floor']:46s} {t['floor'] * 1e9:8.0f} ns")
     for kind, pin_key in (("tau", "pinocchio rnea"), ("B", "pinocchio crba")):
         for key in (f"kernel {kind}", f"core {kind}", f"Arm {kind}", pin_key):
             if key in t:
@@ -379,6 +398,12 @@ def main(argv: list[str] | None = None) -> None:
         ratio = theirs / ts[ours_k] if theirs else None
         rows.append(Row(key, "ns/call", ts[ours_k] * 1e9, theirs and theirs * 1e9, ratio, TARGETS[key],
                         None if ratio is None else ratio >= 1.0, "Arm.default(), one state"))
+    if "floor" in ts:
+        theirs = ts.get("pinocchio rnea")
+        rows.append(Row("single_dispatch_floor", "ns/call", ts["floor"] * 1e9, theirs and theirs * 1e9,
+                        theirs and theirs / ts["floor"],
+                        note="a Numba call of the raw kernel's 5 arrays + np.empty(3), no dynamics, against "
+                             "pinocchio.rnea: what bounds single_id and single_mm"))
     for (label, key), figure in zip(floors, ("batched_id_memory_floor", "batched_mm_memory_floor",
                                              "batched_id_in_cache", "batched_mm_in_cache")):
         theirs = base.get(key)
