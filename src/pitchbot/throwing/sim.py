@@ -958,10 +958,17 @@ if HAVE_NUMBA:
     from pitchbot.arm import closed_form
 
     # the one gearbox rule of pitchbot.arm.transmission, compiled for scalars
-    _motor_torque_one = _nb.njit(cache=True)(transmission.motor_torque)
-    _joint_torque_one = _nb.njit(cache=True)(transmission.joint_torque)
+    # Speed (issue 11: the compliant batch at ≥ 1,000 throws/s). The plant's scalar helpers are inlined in
+    # numba's IR: numba does not inline one compiled function into another, so each was a real call with its
+    # arrays passed as structs and reference-counted. error_model="numpy": a float division by zero gives
+    # inf/NaN as in the numpy loop instead of raising, which takes an exception path off every division (the
+    # compliant RK4 stage measured 5x faster without them). Every divisor here is a validated positive
+    # constant or guarded, so the results are bit for bit those of the python error model.
+    _hot = _nb.njit(cache=True, error_model="numpy", inline="always")
+    _motor_torque_one = _hot(transmission.motor_torque)
+    _joint_torque_one = _hot(transmission.joint_torque)
 
-    @_nb.njit(cache=True)
+    @_hot
     def _tau_joint_one(tm, dqj, kr, eta, smax, band):  # pragma: no cover - compiled
         w = dqj * kr
         if tm * w > 0.0:
@@ -974,10 +981,10 @@ if HAVE_NUMBA:
         return _joint_torque_one(tm, dqj, kr, eta)
 
     # -- the voltage limit (sim.voltage_limit), one joint; row j of volt as in drives.voltage_row
-    _voltage_current_one = _nb.njit(cache=True)(dk.voltage_current)
-    _saturated_torque_one = _nb.njit(cache=True)(dk.saturated_torque)
+    _voltage_current_one = _hot(dk.voltage_current)
+    _saturated_torque_one = _hot(dk.saturated_torque)
 
-    @_nb.njit(cache=True)
+    @_hot
     def _voltage_limited_one(tm, w, volt, j):  # pragma: no cover - compiled
         if _math.isinf(volt[j, 3]):  # no drive data: today's rectangle
             return tm
@@ -987,10 +994,17 @@ if HAVE_NUMBA:
         lim = _saturated_torque_one(volt[j, 4], volt[j, 5], volt[j, 6], i)
         return min(max(tm, -lim), lim)
 
-    @_nb.njit(cache=True)
-    def _gear_torques(w1, w2, w3, r, a0, s, tc, kr, eta, smax, band, volt):  # pragma: no cover - compiled
-        """Joint torques the drives deliver at time s into the period, the motors at joint speeds w."""
-        lag = 0.0 if tc <= 0.0 else _math.exp(-s / tc)
+    @_hot
+    def _lags(s0, h, tc):  # pragma: no cover - compiled
+        """The current loop's lag factors exp(−s/T_c) at an RK4 step's stage times s0, s0 + h/2, s0 + h."""
+        if tc <= 0.0:
+            return 0.0, 0.0, 0.0
+        return _math.exp(-s0 / tc), _math.exp(-(s0 + 0.5 * h) / tc), _math.exp(-(s0 + h) / tc)
+
+    @_hot
+    def _gear_torques(w1, w2, w3, r, a0, lag, kr, eta, smax, band, volt):  # pragma: no cover - compiled
+        """Joint torques the drives deliver at lag factor ``lag`` = exp(−s/T_c) (s into the period), the
+        motors at joint speeds w."""
         t1 = _tau_joint_one(_voltage_limited_one(r[0] + (a0[0] - r[0]) * lag, w1 * kr[0], volt, 0),
                             w1, kr[0], eta[0], smax[0], band)
         t2 = _tau_joint_one(_voltage_limited_one(r[1] + (a0[1] - r[1]) * lag, w2 * kr[1], volt, 1),
@@ -999,10 +1013,10 @@ if HAVE_NUMBA:
                             w3, kr[2], eta[2], smax[2], band)
         return t1, t2, t3
 
-    @_nb.njit(cache=True)
-    def _stage(pn, visc, coul, q1, q2, q3, w1, w2, w3, r, a0, s, tc, kr, eta, smax, band, volt):  # pragma: no cover
-        """q̈ (3 scalars) at one RK4 stage: drive input at time s into the period, then B⁻¹(τ − h)."""
-        t1, t2, t3 = _gear_torques(w1, w2, w3, r, a0, s, tc, kr, eta, smax, band, volt)
+    @_hot
+    def _stage(pn, visc, coul, q1, q2, q3, w1, w2, w3, r, a0, lag, kr, eta, smax, band, volt):  # pragma: no cover
+        """q̈ (3 scalars) at one RK4 stage: drive input at lag factor ``lag``, then B⁻¹(τ − h)."""
+        t1, t2, t3 = _gear_torques(w1, w2, w3, r, a0, lag, kr, eta, smax, band, volt)
         s2, c2 = closed_form.sincos(q2)
         s3, c3 = closed_form.sincos(q3)
         b11, b12, b13, b22, b23, b33, h1, h2, h3 = closed_form.forward_terms_jit(pn, c2, s2, c3, s3,
@@ -1012,21 +1026,22 @@ if HAVE_NUMBA:
                                      t2 - h2 - visc[1] * w2 - coul[1] * closed_form.sign(w2),
                                      t3 - h3 - visc[2] * w3 - coul[2] * closed_form.sign(w3))
 
-    @_nb.njit(cache=True)
-    def _rk4_one(pn, visc, coul, q, dq, r, a0, s0, h, tc, kr, eta, smax, band, volt):  # pragma: no cover
-        """One RK4 step of (q, q̇) in place, in scalars (no allocation: this is the inner loop)."""
+    @_hot
+    def _rk4_one(pn, visc, coul, q, dq, r, a0, l0, lh, l1, h, kr, eta, smax, band, volt):  # pragma: no cover
+        """One RK4 step of (q, q̇) in place, in scalars (no allocation: this is the inner loop); l0, lh, l1
+        the lag factors at its stage times (:func:`_lags`)."""
         hh = 0.5 * h
         q1, q2, q3, w1, w2, w3 = q[0], q[1], q[2], dq[0], dq[1], dq[2]
-        a1, a2, a3 = _stage(pn, visc, coul, q1, q2, q3, w1, w2, w3, r, a0, s0, tc, kr, eta, smax, band, volt)
+        a1, a2, a3 = _stage(pn, visc, coul, q1, q2, q3, w1, w2, w3, r, a0, l0, kr, eta, smax, band, volt)
         v1, v2, v3 = w1 + hh * a1, w2 + hh * a2, w3 + hh * a3
         b1, b2, b3 = _stage(pn, visc, coul, q1 + hh * w1, q2 + hh * w2, q3 + hh * w3, v1, v2, v3, r, a0,
-                            s0 + hh, tc, kr, eta, smax, band, volt)
+                            lh, kr, eta, smax, band, volt)
         u1, u2, u3 = w1 + hh * b1, w2 + hh * b2, w3 + hh * b3
         c1, c2, c3 = _stage(pn, visc, coul, q1 + hh * v1, q2 + hh * v2, q3 + hh * v3, u1, u2, u3, r, a0,
-                            s0 + hh, tc, kr, eta, smax, band, volt)
+                            lh, kr, eta, smax, band, volt)
         x1, x2, x3 = w1 + h * c1, w2 + h * c2, w3 + h * c3
         d1, d2, d3 = _stage(pn, visc, coul, q1 + h * u1, q2 + h * u2, q3 + h * u3, x1, x2, x3, r, a0,
-                            s0 + h, tc, kr, eta, smax, band, volt)
+                            l1, kr, eta, smax, band, volt)
         h6 = h / 6.0
         q[0] = q1 + h6 * (w1 + 2.0 * v1 + 2.0 * u1 + x1)
         q[1] = q2 + h6 * (w2 + 2.0 * v2 + 2.0 * u2 + x2)
@@ -1035,7 +1050,7 @@ if HAVE_NUMBA:
         dq[1] = w2 + h6 * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
         dq[2] = w3 + h6 * (a3 + 2.0 * b3 + 2.0 * c3 + d3)
 
-    @_nb.njit(cache=True)
+    @_hot
     def _spring_one(d, dd, k, c, b):  # pragma: no cover - compiled
         """spring_torque for one joint."""
         half = 0.5 * b
@@ -1047,15 +1062,15 @@ if HAVE_NUMBA:
             return min(k * (d + half) + c * dd, 0.0)
         return 0.0
 
-    @_nb.njit(cache=True)
-    def _stage_spring(pn, sp, q1, q2, q3, w1, w2, w3, p1, p2, p3, u1, u2, u3, r, a0, s, tc, kr, eta, smax, band,
+    @_hot
+    def _stage_spring(pn, sp, q1, q2, q3, w1, w2, w3, p1, p2, p3, u1, u2, u3, r, a0, lag, kr, eta, smax, band,
                       volt):  # pragma: no cover - compiled
         """(q̈, θ̈) (6 scalars) of the compliant plant at one RK4 stage; ``sp`` rows: k, c, β, J_m,
         motor viscous, motor Coulomb (one column per joint)."""
         e1 = _spring_one(p1 - q1, u1 - w1, sp[0, 0], sp[1, 0], sp[2, 0])
         e2 = _spring_one(p2 - q2, u2 - w2, sp[0, 1], sp[1, 1], sp[2, 1])
         e3 = _spring_one(p3 - q3, u3 - w3, sp[0, 2], sp[1, 2], sp[2, 2])
-        t1, t2, t3 = _gear_torques(u1, u2, u3, r, a0, s, tc, kr, eta, smax, band, volt)
+        t1, t2, t3 = _gear_torques(u1, u2, u3, r, a0, lag, kr, eta, smax, band, volt)
         s2, c2 = closed_form.sincos(q2)
         s3, c3 = closed_form.sincos(q3)
         b11, b12, b13, b22, b23, b33, h1, h2, h3 = closed_form.forward_terms_jit(pn, c2, s2, c3, s3, w1, w2, w3)
@@ -1065,8 +1080,8 @@ if HAVE_NUMBA:
         m3 = (t3 - sp[4, 2] * u3 - sp[5, 2] * closed_form.sign(u3) - e3) / sp[3, 2]
         return a1, a2, a3, m1, m2, m3
 
-    @_nb.njit(cache=True)
-    def _rk4_spring_one(pn, sp, x, v, r, a0, s0, h, tc, kr, eta, smax, band, volt):  # pragma: no cover
+    @_hot
+    def _rk4_spring_one(pn, sp, x, v, r, a0, l0, lh, l1, h, kr, eta, smax, band, volt):  # pragma: no cover
         """One RK4 step of the compliant state in place: x = (q, θ), v = (q̇, θ̇), 6 each.
 
         In scalars, as :func:`_rk4_one` (no array allocated: this is the inner loop; the version
@@ -1075,22 +1090,22 @@ if HAVE_NUMBA:
         x1, x2, x3, x4, x5, x6 = x[0], x[1], x[2], x[3], x[4], x[5]
         v1, v2, v3, v4, v5, v6 = v[0], v[1], v[2], v[3], v[4], v[5]
         a1, a2, a3, a4, a5, a6 = _stage_spring(pn, sp, x1, x2, x3, v1, v2, v3, x4, x5, x6, v4, v5, v6,
-                                               r, a0, s0, tc, kr, eta, smax, band, volt)
+                                               r, a0, l0, kr, eta, smax, band, volt)
         # stage 2 at x + h/2·v, v + h/2·k1
         b1, b2, b3, b4, b5, b6 = v1 + hh * a1, v2 + hh * a2, v3 + hh * a3, v4 + hh * a4, v5 + hh * a5, v6 + hh * a6
         c1, c2, c3, c4, c5, c6 = _stage_spring(pn, sp, x1 + hh * v1, x2 + hh * v2, x3 + hh * v3, b1, b2, b3,
                                                x4 + hh * v4, x5 + hh * v5, x6 + hh * v6, b4, b5, b6,
-                                               r, a0, s0 + hh, tc, kr, eta, smax, band, volt)
+                                               r, a0, lh, kr, eta, smax, band, volt)
         # stage 3 at x + h/2·(v + h/2·k1), v + h/2·k2
         d1, d2, d3, d4, d5, d6 = v1 + hh * c1, v2 + hh * c2, v3 + hh * c3, v4 + hh * c4, v5 + hh * c5, v6 + hh * c6
         e1, e2, e3, e4, e5, e6 = _stage_spring(pn, sp, x1 + hh * b1, x2 + hh * b2, x3 + hh * b3, d1, d2, d3,
                                                x4 + hh * b4, x5 + hh * b5, x6 + hh * b6, d4, d5, d6,
-                                               r, a0, s0 + hh, tc, kr, eta, smax, band, volt)
+                                               r, a0, lh, kr, eta, smax, band, volt)
         # stage 4 at x + h·(v + h/2·k2), v + h·k3
         f1, f2, f3, f4, f5, f6 = v1 + h * e1, v2 + h * e2, v3 + h * e3, v4 + h * e4, v5 + h * e5, v6 + h * e6
         g1, g2, g3, g4, g5, g6 = _stage_spring(pn, sp, x1 + h * d1, x2 + h * d2, x3 + h * d3, f1, f2, f3,
                                                x4 + h * d4, x5 + h * d5, x6 + h * d6, f4, f5, f6,
-                                               r, a0, s0 + h, tc, kr, eta, smax, band, volt)
+                                               r, a0, l1, kr, eta, smax, band, volt)
         h6 = h / 6.0
         x[0] = x1 + h6 * (v1 + 2.0 * b1 + 2.0 * d1 + f1)
         x[1] = x2 + h6 * (v2 + 2.0 * b2 + 2.0 * d2 + f2)
@@ -1105,16 +1120,18 @@ if HAVE_NUMBA:
         v[4] = v5 + h6 * (a5 + 2.0 * c5 + 2.0 * e5 + g5)
         v[5] = v6 + h6 * (a6 + 2.0 * c6 + 2.0 * e6 + g6)
 
-    @_nb.njit(cache=True)
-    def _step(pn, visc, coul, sp, comp, x, v, r, a0, s0, h, tc, kr, eta, smax, band, volt):  # pragma: no cover
-        """One RK4 step of the rigid (x, v the first 3 entries) or compliant (all 6) plant."""
+    @_nb.njit(cache=True, error_model="numpy")
+    def _step(pn, visc, coul, sp, comp, x, v, r, a0, lags, h, kr, eta, smax, band, volt):  # pragma: no cover
+        """One RK4 step of the rigid (x, v the first 3 entries) or compliant (all 6) plant; ``lags`` the
+        current loop's lag factors at its stage times (:func:`_lags`)."""
+        l0, lh, l1 = lags
         if comp:
-            _rk4_spring_one(pn, sp, x, v, r, a0, s0, h, tc, kr, eta, smax, band, volt)
+            _rk4_spring_one(pn, sp, x, v, r, a0, l0, lh, l1, h, kr, eta, smax, band, volt)
         else:
-            _rk4_one(pn, visc, coul, x, v, r, a0, s0, h, tc, kr, eta, smax, band, volt)
+            _rk4_one(pn, visc, coul, x, v, r, a0, l0, lh, l1, h, kr, eta, smax, band, volt)
 
     # -- release triggers, compiled (the numpy twins: Trigger, _predict_fire, _hermite_crossing)
-    @_nb.njit(cache=True)
+    @_nb.njit(cache=True, error_model="numpy")
     def _predict_fire_one(gain, t_tgt, comp, ready, t_k, T, q_m, dq_m, rq_k, rdq_k):  # pragma: no cover
         """(fire now?, fire time) of the predicting trigger from one throw's measurement at t_k."""
         corr = 0.0
@@ -1125,7 +1142,7 @@ if HAVE_NUMBA:
         t_ready = t_k + ready * T
         return t_cmd < t_ready + T, max(t_cmd, t_ready)
 
-    @_nb.njit(cache=True)
+    @_nb.njit(cache=True, error_model="numpy")
     def _hermite_crossing_one(x0, v0, x1, v1, h):  # pragma: no cover
         lo, hi = 0.0, 1.0
         for _ in range(40):
@@ -1138,8 +1155,8 @@ if HAVE_NUMBA:
                 lo = u
         return 0.5 * (lo + hi)
 
-    @_nb.njit(cache=True, parallel=True)
-    def _simulate_kernel(ph, pf, vh, ch, vf, cf, nh, nf, nvh, nch, nvf, ncf, kr, eta, tpk, smax, tc, band, volt,
+    @_nb.njit(cache=True, error_model="numpy", parallel=True)
+    def _simulate_kernel(ph, pf, vh, ch, vf, cf, nh, nf, kr, eta, tpk, smax, tc, band, volt,
                          law, kp, kd, kr_n, eta_n, T, delay, res, alpha, rq, rdq, rddq, rff, rgd, rin, rheld,
                          q0, dq0, ts, substeps, dq_limit, record,
                          trig, tdelay, pos_j, pos_thr, pos_dir, arm_t, gain, t_tgt, comp, ready, t_fire,
@@ -1151,7 +1168,14 @@ if HAVE_NUMBA:
         K = rq.shape[0]
         dt = T / substeps
         enc = 3 if spring else 0  # the encoders are on the motors: state entries 3-5 when compliant
+        lag_full = np.empty((substeps, 3))  # a whole step's lag factors, the same in every period
+        decay = _math.exp(-T / tc) if tc > 0.0 else 0.0  # the current loop's lag over one period
+        for s in range(substeps):
+            lag_full[s, 0], lag_full[s, 1], lag_full[s, 2] = _lags(s * dt, dt, tc)
         for i in _nb.prange(n):
+            # this throw's rows, taken once: a view made in the loop is reference-counted each time, an atomic
+            # operation on the whole array's counter that the other thread's views contend for
+            ph_i, pf_i, vh_i, ch_i, vf_i, cf_i, sp_i = ph[i], pf[i], vh[i], ch[i], vf[i], cf[i], sp[i]
             q = np.empty(6)  # links (0-2) and, when compliant, motors (3-5)
             dq = np.empty(6)
             for j in range(3):
@@ -1172,6 +1196,9 @@ if HAVE_NUMBA:
             q_s = np.empty(6)
             dq_s = np.empty(6)
             nz = np.zeros((4, 3))  # the notch's past inputs and outputs
+            u = np.empty(3)  # the command, the nominal g and B at the measured state: written in place each
+            g = np.empty(3)  # sample (an array returned by a kernel is allocated each time)
+            bm = np.empty((3, 3))
             for j in range(3):
                 qlo[i, j] = q[j]
                 qhi[i, j] = q[j]
@@ -1198,17 +1225,24 @@ if HAVE_NUMBA:
                 if law == 0:
                     for j in range(3):
                         acc[j] += rddq[k, j]
+                    # if/else, not `nh if held else nf`: an array chosen in an expression is a new reference
+                    # to it, counted up and down (atomically, on a counter both threads share) each sample
                     if rheld[k]:
-                        u = closed_form.inverse_dynamics_one(nh, q_m, dq_m, acc, nvh, nch)
+                        closed_form.inverse_dynamics_into(nh, q_m, dq_m, acc, u)
                     else:
-                        u = closed_form.inverse_dynamics_one(nf, q_m, dq_m, acc, nvf, ncf)
+                        closed_form.inverse_dynamics_into(nf, q_m, dq_m, acc, u)
                 else:
-                    g = closed_form.gravity_one(nh if rheld[k] else nf, q_m)
-                    u = np.empty(3)
+                    if rheld[k]:
+                        closed_form.gravity_into(nh, q_m, g)
+                    else:
+                        closed_form.gravity_into(nf, q_m, g)
                     for j in range(3):
                         u[j] = rff[k, j] - rgd[k, j] + g[j] + rin[k, j] * acc[j]
                 if use_notch:  # the scheduled notch (notch_frequency, notch_coefficients) at the measured pose
-                    bm = closed_form.mass_matrix_one(nh if rheld[k] else nf, q_m)
+                    if rheld[k]:
+                        closed_form.mass_matrix_into(nh, q_m, bm)
+                    else:
+                        closed_form.mass_matrix_into(nf, q_m, bm)
                 for j in range(3):
                     cmd = _motor_torque_one(u[j], dq_m[j], kr_n[j], eta_n[j])
                     if use_notch:  # _notch_step, one joint; at rest before t = 0 it holds the first command
@@ -1269,6 +1303,7 @@ if HAVE_NUMBA:
                 for s in range(substeps):
                     t = t_k + s * dt
                     s0 = s * dt
+                    full = (lag_full[s, 0], lag_full[s, 1], lag_full[s, 2])
                     for j in range(6):
                         q_s[j] = q[j]
                         dq_s[j] = dq[j]
@@ -1277,19 +1312,20 @@ if HAVE_NUMBA:
                             q[j] = q_s[j]
                             dq[j] = dq_s[j]
                         if ts[i] >= t + dt:
-                            _step(ph[i], vh[i], ch[i], sp[i], spring, q, dq, r, a, s0, dt, tc, kr, eta, smax, band, volt)
+                            _step(ph_i, vh_i, ch_i, sp_i, spring, q, dq, r, a, full, dt, kr, eta, smax, band, volt)
                         elif ts[i] < t:
-                            _step(pf[i], vf[i], cf[i], sp[i], spring, q, dq, r, a, s0, dt, tc, kr, eta, smax, band, volt)
+                            _step(pf_i, vf_i, cf_i, sp_i, spring, q, dq, r, a, full, dt, kr, eta, smax, band, volt)
                         else:
                             h1 = ts[i] - t
-                            _step(ph[i], vh[i], ch[i], sp[i], spring, q, dq, r, a, s0, h1, tc, kr, eta, smax, band, volt)
+                            _step(ph_i, vh_i, ch_i, sp_i, spring, q, dq, r, a, _lags(s0, h1, tc), h1, kr, eta, smax,
+                                  band, volt)
                             for j in range(3):
                                 q_rel[i, j] = q[j]
                                 dq_rel[i, j] = dq[j]
                                 qm_rel[i, j] = q[enc + j]
                                 dqm_rel[i, j] = dq[enc + j]
                                 err_rel[i, j] = e_k[j]
-                            _step(pf[i], vf[i], cf[i], sp[i], spring, q, dq, r, a, s0 + h1, dt - h1, tc, kr, eta,
+                            _step(pf_i, vf_i, cf_i, sp_i, spring, q, dq, r, a, _lags(s0 + h1, dt - h1, tc), dt - h1, kr, eta,
                                   smax, band, volt)
                         if trig != 1 or t + dt <= arm_t or not np.isnan(t_fire[i]):
                             break
@@ -1305,7 +1341,7 @@ if HAVE_NUMBA:
                             break
                 if tc > 0.0:
                     for j in range(3):
-                        a[j] = r[j] + (a[j] - r[j]) * _math.exp(-T / tc)
+                        a[j] = r[j] + (a[j] - r[j]) * decay
                 else:
                     for j in range(3):
                         a[j] = r[j]
@@ -1335,6 +1371,9 @@ def _simulate_compiled(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref
             raise ValueError(f"the compiled loop takes per-joint drive constants of shape (3,), got {a.shape}")
         return np.ascontiguousarray(a)
 
+    def nominal(m: dyn.DynamicsModel) -> FloatArray:  # lumped ‖ viscous ‖ coulomb, closed_form's *_into layout
+        return np.concatenate([m.lumped_rows[0], m.viscous_rows[0], m.coulomb_rows[0]])
+
     def f3():
         return np.zeros((n, 3))
     q_rel, dq_rel, err_rel = np.full((n, 3), np.nan), np.full((n, 3), np.nan), np.full((n, 3), np.nan)
@@ -1360,8 +1399,7 @@ def _simulate_compiled(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref
     _simulate_kernel(
         rows(ph.lumped_rows, ph.lumped_rows.shape[1]), rows(pf.lumped_rows, pf.lumped_rows.shape[1]),
         rows(ph.viscous_rows, 3), rows(ph.coulomb_rows, 3), rows(pf.viscous_rows, 3), rows(pf.coulomb_rows, 3),
-        c(nh.lumped_rows[0]), c(nf.lumped_rows[0]), c(nh.viscous_rows[0]), c(nh.coulomb_rows[0]),
-        c(nf.viscous_rows[0]), c(nf.coulomb_rows[0]), vec(drive.gear_ratio), vec(drive.efficiency), vec(drive.torque_peak),
+        nominal(nh), nominal(nf), vec(drive.gear_ratio), vec(drive.efficiency), vec(drive.torque_peak),
         vec(drive.speed_max), float(drive.current_time_constant), float(drive.speed_band), c(volt),
         0 if ctrl.law == "computed_torque" else 1, vec(ctrl.kp), vec(ctrl.kd), vec(ctrl.gear_ratio),
         vec(ctrl.efficiency), float(ctrl.period), int(ctrl.delay), res, alpha,
