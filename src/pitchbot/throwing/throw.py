@@ -535,6 +535,21 @@ def _aim(su: _Setup, plan: Plan, rp: ReleasePlan) -> ReleasePlan:
     return best
 
 
+def _aimed_release_plan(su: _Setup, plan: Plan) -> ReleasePlan:
+    """The release plan :func:`throw` and :func:`throw_batch` fire with: :func:`cached_release_plan`, aimed on the
+    nominal compliant model when the configuration asks (:func:`_aim`), the aim once per plan and configuration
+    (:func:`per_plan`). The aim is deterministic (the nominal model, no noise, the mean delay: the key holds what
+    it reads), and its nominal throws and flights took a tenth of a 1,000-throw compliant batch."""
+    from dataclasses import replace
+
+    rp = cached_release_plan(plan, su.release, ball=su.ball, env=su.env)
+    if not _aims_at_model(su.arm, su.release):
+        return rp
+    nominal = replace(su.plant, mass_error=0.0, friction_error=0.0, true_arm=None, compliance=True)
+    key = ("aim", su.controller, replace(su.sensors, noise_counts=0.0), su.release, nominal, su.ball, su.env)
+    return per_plan(plan, key, lambda: _aim(su, plan, rp))
+
+
 def aim_release(plan: Plan, *, controller: ControllerConfig | None = None, sensors: SensorConfig | None = None,
                 release: ReleaseConfig | None = None, plant: PlantConfig | None = None) -> ReleasePlan:
     """The release of ``plan`` as :func:`throw` uses it: :func:`release_plan`, and with
@@ -672,9 +687,7 @@ def throw(plan: Plan, *, controller: ControllerConfig | None = None, sensors: Se
     arm, ctrl, ref, gen = su.arm, su.ctrl, su.ref, su.rng
     factors = plant_factors(su.plant, 1, None)  # the plant's true parameters (fixed, not drawn: rng None)
     drive = per_plan(plan, ("plant_drive", su.plant), lambda: _prepared(plant_drive(su.plant_arm, su.plant, factors)))
-    rp = cached_release_plan(plan, su.release, ball=su.ball, env=su.env)
-    if _aims_at_model(arm, su.release):
-        rp = _aim(su, plan, rp)
+    rp = _aimed_release_plan(su, plan)
     delay = np.maximum(rp.mechanism.draw_dead_time(gen, 1) + rp.separation_extra + su.release.latency_bias, 0.0)
     trig = release_trigger(plan, su.release, rp, ref, ctrl, delay)
     q0, dq0 = ref.q[0][None], ref.dq[0][None]
@@ -769,9 +782,7 @@ def throw_batch(plan: Plan, n: int, *, controller: ControllerConfig | None = Non
     arm, ctrl, ref, gen = su.arm, su.ctrl, su.ref, su.rng
     sens = sensor_model(arm, su.sensors, ctrl.period)
     factors = plant_factors(su.plant, n, gen if perturb else None)
-    rp = cached_release_plan(plan, su.release, ball=su.ball, env=su.env)
-    if _aims_at_model(arm, su.release):
-        rp = _aim(su, plan, rp)
+    rp = _aimed_release_plan(su, plan)
     latency = np.maximum(rp.mechanism.draw_dead_time(gen, n) + rp.separation_extra + su.release.latency_bias, 0.0)
     parts = []
     step = chunk if batch is None or su.sensors.noise_counts > 0 else max(1, min(chunk, int(batch)))
