@@ -259,3 +259,27 @@ def test_compiled_voltage_limit_equals_numpy():
     np.testing.assert_array_equal(a.voltage_saturated_samples, b.voltage_saturated_samples)
     np.testing.assert_allclose(a.dq_release, b.dq_release, rtol=0, atol=1e-7)
     np.testing.assert_allclose(a.record["tau_joint"], b.record["tau_joint"], rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("fraction", [1.0, 0.1])
+def test_voltage_floor_is_below_the_voltage_limit_at_every_speed(fraction):
+    # the compiled loop skips the voltage limit below voltage_floor's bound, so the bound must never exceed the
+    # limit (sim.voltage_limit_torque, the full formula) at any speed of its cell, motoring or braking: checked on
+    # a dense sweep of motor speeds over the table (the design's bus, and one at 10 % whose no-load speed falls
+    # inside the table), the cell index computed as the compiled loop computes it
+    volt = _low_bus(fraction)
+    w_max = np.array([m.speed_max for m in ARM.motors])  # the motors' maximum speeds, as plant_drive sets them
+    table = sim.voltage_floor(volt, w_max)
+    np.testing.assert_array_equal(table[:, :7], volt)  # the limit's own constants, unchanged
+    for j in range(3):
+        w = np.linspace(0.0, 1.2 * w_max[j], 200_001)  # and beyond the table
+        cell = (w * table[j, 7]).astype(int)
+        w, cell = w[cell < sim.VOLTAGE_FLOOR_CELLS], cell[cell < sim.VOLTAGE_FLOOR_CELLS]
+        bound = table[j, 8 + cell]
+        rows = np.tile(volt[j], (w.size, 1))
+        for sign in (1.0, -1.0):  # τ_m·ω_m > 0: motoring, else braking
+            lim = sim.voltage_limit_torque(rows, w, np.full(w.size, sign))
+            assert np.all(bound <= lim), (j, sign, float(np.max(bound - lim)))
+        if fraction == 1.0:  # on the design's bus a useful bound, not just a safe one: typically within 2 %
+            lim = sim.voltage_limit_torque(rows, w, np.ones(w.size))
+            assert np.count_nonzero(bound) > 1000 and np.median(bound[bound > 0] / lim[bound > 0]) > 0.98

@@ -92,6 +92,7 @@ __all__ = [
     "spring_torque",
     "static_motor_angle",
     "unlimited_voltage",
+    "voltage_floor",
     "voltage_limit",
     "voltage_limit_torque",
 ]
@@ -206,6 +207,38 @@ def voltage_limit(tau_m: FloatArray, motor_speed: FloatArray, voltage: FloatArra
         return tau_m
     lim = voltage_limit_torque(voltage, motor_speed, tau_m)
     return np.where(np.isinf(lim), tau_m, np.clip(tau_m, -lim, lim))
+
+
+#: Cells of :func:`voltage_floor`'s table, over motor speeds 0 to the motor's maximum.
+VOLTAGE_FLOOR_CELLS = 256
+
+
+def voltage_floor(voltage: FloatArray, speed_max: FloatArray) -> FloatArray:
+    """The voltage-limit rows (3, 7) extended by a lower bound of the limit per speed cell (3, 8 + cells).
+
+    Column 7 is cells / ω_max (a motor speed times it is its cell; faster ones take the full formula),
+    columns 8… the bound in each cell: the motoring limit at the cell's top speed (+1e-9 for the
+    rounding of the cell index), less 1e-6 of it. The limit never rises with speed and braking allows at least as much as motoring (the
+    voltage a current needs, (s·R·i + λω)² + (ωL·i)², grows with ω and is smaller for s = −1; the
+    saturation curve rises with current), so below the bound the limit cannot act and the compiled
+    loop skips its square root and divisions; the 1e-6 covers its round-off, and a cell whose limit
+    is below 1e-3 of the stall limit (near the no-load speed, where the root cancels) has bound 0.
+    A joint without drive data (∞ voltage) or with a falling saturation curve has bound 0 (its rows
+    are handled as before). The result is bit for bit that of the full formula.
+    """
+    v = np.asarray(voltage, dtype=float)
+    w_top = np.asarray(speed_max, dtype=float)
+    cells = VOLTAGE_FLOOR_CELLS
+    top = w_top[:, None] * np.arange(1, cells + 1) / cells * (1.0 + 1e-9)
+    floor = np.zeros((3, cells))
+    ok = np.isfinite(v[:, 3]) & (v[:, 4] >= 0.0) & (v[:, 6] >= 0.0) & (w_top > 0.0)
+    for j in np.flatnonzero(ok):
+        res, flux, ind, v_max, kt, knee, slope = v[j]
+        lim = dk.voltage_torque(res, flux, ind, v_max, kt, knee, slope, top[j], 1.0)
+        stall = dk.voltage_torque(res, flux, ind, v_max, kt, knee, slope, 0.0, 1.0)
+        floor[j] = np.where(lim >= 1e-3 * stall, lim * (1.0 - 1e-6), 0.0)
+    scale = np.where(w_top > 0.0, cells / np.where(w_top > 0.0, w_top, 1.0), 0.0)
+    return np.concatenate([v, scale[:, None], floor], axis=1)
 
 
 # ----------------------------------------------------------------------------- drive
@@ -986,6 +1019,10 @@ if HAVE_NUMBA:
 
     @_hot
     def _voltage_limited_one(tm, w, volt, j):  # pragma: no cover - compiled
+        """volt: the rows of :func:`voltage_floor` (the limit's constants, then its lower bound per speed cell)."""
+        x = abs(w) * volt[j, 7]
+        if x < VOLTAGE_FLOOR_CELLS and abs(tm) <= volt[j, 8 + int(x)]:  # below the bound: the limit cannot act
+            return tm
         if _math.isinf(volt[j, 3]):  # no drive data: today's rectangle
             return tm
         sign = 1.0 if tm * w > 0.0 else -1.0
@@ -1120,7 +1157,10 @@ if HAVE_NUMBA:
         v[4] = v5 + h6 * (a5 + 2.0 * c5 + 2.0 * e5 + g5)
         v[5] = v6 + h6 * (a6 + 2.0 * c6 + 2.0 * e6 + g6)
 
-    @_nb.njit(cache=True, error_model="numpy")
+    # no NRT (numba's reference-counting runtime) in the step: it allocates nothing, and without NRT numba emits
+    # no count up and down of its eleven array arguments, atomic operations on counters the threads share (they
+    # were ~130 calls a step); _nrt is numba's own switch for this, not in its type stubs
+    @_nb.njit(cache=True, error_model="numpy", _nrt=False)  # type: ignore[call-overload]
     def _step(pn, visc, coul, sp, comp, x, v, r, a0, lags, h, kr, eta, smax, band, volt):  # pragma: no cover
         """One RK4 step of the rigid (x, v the first 3 entries) or compliant (all 6) plant; ``lags`` the
         current loop's lag factors at its stage times (:func:`_lags`)."""
@@ -1396,11 +1436,12 @@ def _simulate_compiled(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref
     volt = unlimited_voltage() if drive.voltage is None else np.asarray(drive.voltage, dtype=float)
     if volt.shape != (3, len(dk.VOLTAGE_COLUMNS)):
         raise ValueError(f"the compiled loop takes drive.voltage of shape (3, {len(dk.VOLTAGE_COLUMNS)}), got {volt.shape}")
+    vfl = c(voltage_floor(volt, vec(drive.speed_max)))
     _simulate_kernel(
         rows(ph.lumped_rows, ph.lumped_rows.shape[1]), rows(pf.lumped_rows, pf.lumped_rows.shape[1]),
         rows(ph.viscous_rows, 3), rows(ph.coulomb_rows, 3), rows(pf.viscous_rows, 3), rows(pf.coulomb_rows, 3),
         nominal(nh), nominal(nf), vec(drive.gear_ratio), vec(drive.efficiency), vec(drive.torque_peak),
-        vec(drive.speed_max), float(drive.current_time_constant), float(drive.speed_band), c(volt),
+        vec(drive.speed_max), float(drive.current_time_constant), float(drive.speed_band), vfl,
         0 if ctrl.law == "computed_torque" else 1, vec(ctrl.kp), vec(ctrl.kd), vec(ctrl.gear_ratio),
         vec(ctrl.efficiency), float(ctrl.period), int(ctrl.delay), res, alpha,
         c(ref.q), c(ref.dq), c(ref.ddq), c(ref.tau_ff), c(ref.g_d), c(ref.inertia_d), c(ref.held),
