@@ -1004,7 +1004,9 @@ if HAVE_NUMBA:
     @_hot
     def _tau_joint_one(tm, dqj, kr, eta, smax, band):  # pragma: no cover - compiled
         w = dqj * kr
-        if tm * w > 0.0:
+        # at or below the maximum speed the fade is 1 exactly (|w|/smax ≤ 1 in floating point too): skip its
+        # two divisions
+        if tm * w > 0.0 and abs(w) > smax:
             fade = 1.0 - (abs(w) / smax - 1.0) / band
             if fade < 0.0:
                 fade = 0.0
