@@ -35,7 +35,7 @@ TARGETS: dict[str, str] = {
     "throw_batch": "throw_batch with every imperfection on: >= 1e4 throws/s",
     "throw_batch_compliant": "throw_batch with the compliant drive train on: >= 1e3 throws/s (issue 11)",
     "montecarlo": "Monte Carlo on 2 processes: >= 1.8x one process",
-    "montecarlo_scaling": "Monte Carlo per-pitch cost flat from 1e4 to 1e6 pitches (within 10 %)",
+    "montecarlo_scaling": "Monte Carlo per-pitch cost flat from 1e4 to 1e6 pitches (at most 10 % more a pitch)",
     "first_throw": "first pitchbot throw on a fresh clone: < 10 s",
 }
 
