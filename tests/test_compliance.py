@@ -344,6 +344,30 @@ def test_compiled_notch_equals_numpy_notch():
     assert np.max(np.abs(plain.record["tau_ref"] - a.record["tau_ref"])) > 1e-3
 
 
+@pytest.mark.skipif(not sim.HAVE_NUMBA, reason="needs numba")
+def test_compiled_compliant_loop_with_sensor_noise_equals_numpy_loop():
+    # encoder noise on the motor encoders of the compliant plant: the compiled loop against the numpy loop (the
+    # independent implementation, drawing sample by sample) on one seed, to test_compiled_notch_equals_numpy_notch's
+    # tolerances (backlash-free for the same reason)
+    drive, ctrl, sens, ref = _setup(th.PlantConfig(backlash=False), th.SensorConfig(noise_counts=1.0),
+                                    th.ControllerConfig(), n=3, rng=np.random.default_rng(5))
+    assert drive.spring is not None and sens.noise_counts == 1.0
+    q0, dq0 = np.tile(ref.q[0], (3, 1)), np.tile(ref.dq[0], (3, 1))
+    ts = np.array([0.3, 0.301, 0.299])
+    kw = {"substeps": 1, "dq_limit": ARM.dq_max, "record": True}
+    rng_a, rng_b = np.random.default_rng(21), np.random.default_rng(21)
+    a = sim.simulate(drive, ctrl, sens, ref, q0, dq0, ts, engine="numba", rng=rng_a, **kw)
+    b = sim.simulate(drive, ctrl, sens, ref, q0, dq0, ts, engine="numpy", rng=rng_b, **kw)
+    np.testing.assert_allclose(a.dq_release, b.dq_release, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(a.dq_motor_release, b.dq_motor_release, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(a.record["q_meas"], b.record["q_meas"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.record["tau_ref"], b.record["tau_ref"], rtol=0, atol=1e-6)
+    assert rng_a.standard_normal() == rng_b.standard_normal()  # the same number of draws
+    # and the noise acts: the same throw without it differs by far more
+    quiet = sim.simulate(drive, ctrl, dataclasses.replace(sens, noise_counts=0.0), ref, q0, dq0, ts, **kw)
+    assert np.max(np.abs(quiet.record["tau_ref"] - a.record["tau_ref"])) > 1e-2
+
+
 def test_the_throw_reports_the_elastic_tip_velocity(pitch_plan):
     # identity: the separation record's elastic velocity is J(q)(q̇ − θ̇) from the simulation's link and
     # motor states; zero on a rigid plant

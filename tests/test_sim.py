@@ -111,6 +111,36 @@ def test_compiled_loop_equals_numpy_loop(law):
     np.testing.assert_allclose(a.q_end, b.q_end, atol=1e-8)
 
 
+@pytest.mark.skipif(not sim.HAVE_NUMBA, reason="needs numba")
+def test_compiled_loop_with_sensor_noise_equals_numpy_loop():
+    # the compiled loop with encoder noise against the numpy loop, the independent implementation that draws
+    # the noise sample by sample: on one seed both quantise the same noisy positions, so they agree to the
+    # noise-free engines' tolerances (test_compiled_loop_equals_numpy_loop)
+    drive, ctrl, sens, ref = _setup(th.PlantConfig(), th.SensorConfig(noise_counts=1.0), n=3,
+                                    rng=np.random.default_rng(3))
+    assert sens.noise_counts == 1.0
+    ts = np.array([0.3003, 0.29987, 0.3])
+    q0, dq0 = np.tile(ref.q[0], (3, 1)), np.tile(ref.dq[0], (3, 1))
+    kw = {"substeps": 2, "dq_limit": ARM.dq_max, "record": True}
+    rng_a, rng_b = np.random.default_rng(11), np.random.default_rng(11)
+    a = sim.simulate(drive, ctrl, sens, ref, q0, dq0, ts, engine="numba", rng=rng_a, **kw)
+    b = sim.simulate(drive, ctrl, sens, ref, q0, dq0, ts, engine="numpy", rng=rng_b, **kw)
+    np.testing.assert_allclose(a.q_release, b.q_release, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.dq_release, b.dq_release, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(a.record["q_meas"], b.record["q_meas"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.record["tau_ref"], b.record["tau_ref"], rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(a.saturated_samples, b.saturated_samples)
+    np.testing.assert_allclose(a.q_end, b.q_end, atol=1e-8)
+    # both took the same number of draws from the stream: the generators are left in one state
+    assert rng_a.standard_normal() == rng_b.standard_normal()
+    # and the noise acts, from the generator: a noise-free run and another seed each differ by far more
+    quiet = sim.simulate(drive, ctrl, dataclasses.replace(sens, noise_counts=0.0), ref, q0, dq0, ts, **kw)
+    other = sim.simulate(drive, ctrl, sens, ref, q0, dq0, ts, rng=np.random.default_rng(12), **kw)
+    for c in (quiet, other):
+        assert np.max(np.abs(c.record["tau_ref"] - a.record["tau_ref"])) > 1e-2
+        assert np.max(np.abs(c.record["q_meas"] - a.record["q_meas"])) >= 0.99 * np.min(sens.resolution)
+
+
 @pytest.mark.parametrize("engine", ["numpy"] + (["numba"] if sim.HAVE_NUMBA else []))
 def test_batched_throws_equal_single_throws(engine):
     plant, sensors = th.PlantConfig(), th.SensorConfig()

@@ -724,8 +724,11 @@ def simulate(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref: Referenc
         Keep per-sample arrays (memory K·N·3 per array: for single throws and plots).
     engine : {"auto", "numba", "numpy"}
         "auto" runs the compiled loop (numba, parallel over throws) when numba is installed and
-        the case allows it (no sensor noise, no ΔB, drive input), else the vectorised numpy
-        loop; both compute the same thing.
+        the case allows it (no ΔB, drive input), else the vectorised numpy loop; both compute
+        the same thing, sensor noise included: both draw it from ``rng`` in the same order
+        (sample by sample, each an (N, 3) draw), so one seed gives both the same noise. The
+        compiled loop draws a run's noise before it starts: K·N·3 doubles (137 MB for 1,400
+        samples × 4,096 throws).
     trigger : Trigger, optional
         Fire the release in the loop (position or predicting trigger); a "time" trigger is the
         same as ``t_separation = t_fire + delay``.
@@ -736,10 +739,10 @@ def simulate(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref: Referenc
     """
     if engine not in ("auto", "numba", "numpy"):
         raise ValueError(f"engine must be 'auto', 'numba' or 'numpy', got {engine!r}")
-    compiled_ok = drive.delta_b is None and not drive.joint_torque_input and sensors.noise_counts <= 0
+    compiled_ok = drive.delta_b is None and not drive.joint_torque_input
     if engine == "numba" and not (HAVE_NUMBA and compiled_ok):
-        raise ValueError("engine='numba' needs numba, and supports neither sensor noise, a mass-matrix "
-                         "correction nor joint-torque input: use engine='numpy' or 'auto'")
+        raise ValueError("engine='numba' needs numba, and supports neither a mass-matrix correction nor "
+                         "joint-torque input: use engine='numpy' or 'auto'")
     q = np.array(q0, dtype=float)
     dq = np.array(dq0, dtype=float)
     n = q.shape[0]
@@ -772,7 +775,8 @@ def simulate(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref: Referenc
     th0 = None if sp is None else static_motor_angle(sp, q, dyn.gravity_torque(drive.held, q))
 
     if engine != "numpy" and HAVE_NUMBA and compiled_ok:
-        return _simulate_compiled(drive, ctrl, sensors, ref, q, dq, ts, substeps, dq_limit, record, trigger, th0)
+        return _simulate_compiled(drive, ctrl, sensors, ref, q, dq, ts, substeps, dq_limit, record, trigger, th0,
+                                  rng)
     if th0 is not None:  # the state becomes (link, motor): q[:, :3] the links, q[:, 3:] the motors
         q = np.concatenate([q, th0], axis=1)
         dq = np.concatenate([dq, dq], axis=1)
@@ -1199,7 +1203,7 @@ if HAVE_NUMBA:
 
     @_nb.njit(cache=True, error_model="numpy", parallel=True)
     def _simulate_kernel(ph, pf, vh, ch, vf, cf, nh, nf, kr, eta, tpk, smax, tc, band, volt,
-                         law, kp, kd, kr_n, eta_n, T, delay, res, alpha, rq, rdq, rddq, rff, rgd, rin, rheld,
+                         law, kp, kd, kr_n, eta_n, T, delay, res, noise, alpha, rq, rdq, rddq, rff, rgd, rin, rheld,
                          q0, dq0, ts, substeps, dq_limit, record,
                          trig, tdelay, pos_j, pos_thr, pos_dir, arm_t, gain, t_tgt, comp, ready, t_fire,
                          spring, sp, th0, use_notch, notch,
@@ -1210,6 +1214,7 @@ if HAVE_NUMBA:
         K = rq.shape[0]
         dt = T / substeps
         enc = 3 if spring else 0  # the encoders are on the motors: state entries 3-5 when compliant
+        noisy = noise.shape[0] > 0  # (K, n, 3) position noise [rad], or (0, 0, 3) for none
         lag_full = np.empty((substeps, 3))  # a whole step's lag factors, the same in every period
         decay = _math.exp(-T / tc) if tc > 0.0 else 0.0  # the current loop's lag over one period
         for s in range(substeps):
@@ -1248,7 +1253,12 @@ if HAVE_NUMBA:
                 t_k = k * T
                 for j in range(3):
                     qe = q[enc + j]
-                    q_m[j] = qe if res[j] <= 0.0 else np.floor(qe / res[j]) * res[j]
+                    if res[j] <= 0.0:
+                        q_m[j] = qe
+                    else:  # the noise (if any) before the quantiser, as the numpy loop adds it
+                        if noisy:
+                            qe = qe + noise[k, i, j]
+                        q_m[j] = np.floor(qe / res[j]) * res[j]
                     if alpha < 0.0:
                         dq_m[j] = dq[enc + j]
                     else:
@@ -1394,7 +1404,8 @@ if HAVE_NUMBA:
 
 def _simulate_compiled(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref: Reference, q0: FloatArray,
                        dq0: FloatArray, ts: FloatArray, substeps: int, dq_limit: FloatArray,
-                       record: bool, trigger: Trigger | None = None, th0: FloatArray | None = None) -> SimResult:
+                       record: bool, trigger: Trigger | None = None, th0: FloatArray | None = None,
+                       rng: np.random.Generator | None = None) -> SimResult:
     n, K = q0.shape[0], ref.q.shape[0]
     ph, pf = dyn.prepare(drive.held), dyn.prepare(drive.free)
     nh, nf = dyn.prepare(ctrl.nominal_held), dyn.prepare(ctrl.nominal_free)
@@ -1432,6 +1443,14 @@ def _simulate_compiled(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref
     th = np.ascontiguousarray(q0 if th0 is None else th0, dtype=float)
     res = np.full(3, -1.0) if sensors.resolution is None else vec(sensors.resolution)
     alpha = -1.0 if sensors.velocity_alpha is None else float(sensors.velocity_alpha)
+    noise = np.empty((0, 0, 3))  # one kernel signature with and without noise
+    if sensors.noise_counts > 0 and sensors.resolution is not None:
+        assert rng is not None  # simulate refused noise without one
+        # the numpy loop's draws, all at once: sample k's (n, 3) draw is noise[k] (a Generator fills an array in
+        # C order from one stream, so one (K, n, 3) draw equals K successive (n, 3) draws), scaled as that loop
+        # scales them (noise_counts · resolution first), so both loops quantise the same noisy positions
+        noise = rng.standard_normal((K, n, 3))
+        noise *= sensors.noise_counts * np.asarray(sensors.resolution, dtype=float)
     c = np.ascontiguousarray
     tr = trigger if trigger is not None else Trigger(mode="time", delay=np.zeros(n))
     t_fire = np.full(n, tr.t_fire if tr.mode == "time" else np.nan)
@@ -1445,7 +1464,7 @@ def _simulate_compiled(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref
         nominal(nh), nominal(nf), vec(drive.gear_ratio), vec(drive.efficiency), vec(drive.torque_peak),
         vec(drive.speed_max), float(drive.current_time_constant), float(drive.speed_band), vfl,
         0 if ctrl.law == "computed_torque" else 1, vec(ctrl.kp), vec(ctrl.kd), vec(ctrl.gear_ratio),
-        vec(ctrl.efficiency), float(ctrl.period), int(ctrl.delay), res, alpha,
+        vec(ctrl.efficiency), float(ctrl.period), int(ctrl.delay), res, noise, alpha,
         c(ref.q), c(ref.dq), c(ref.ddq), c(ref.tau_ff), c(ref.g_d), c(ref.inertia_d), c(ref.held),
         c(q0), c(dq0), ts, int(substeps), vec(dq_limit), bool(record),
         tr.code, c(np.asarray(tr.delay, dtype=float)), int(tr.joint), float(tr.threshold), float(tr.direction),

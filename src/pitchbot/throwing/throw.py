@@ -760,7 +760,9 @@ def throw_batch(plan: Plan, n: int, *, controller: ControllerConfig | None = Non
         As for :func:`throw` (batter, ball and air default to the plan's own).
     perturb : bool
     chunk : int
-        Throws simulated together (memory ~ chunk × 0.5 kB per state array).
+        Throws simulated together (memory ~ chunk × 0.5 kB per state array; with sensor
+        noise also the chunk's noise, drawn before its loop: samples × chunk × 24 B, 137 MB
+        for 1,400 samples × 4,096 throws).
     batch : int, optional
         Simulate at most this many throws at a time, for ``progress``, when that changes no
         result: without sensor noise no throw's simulation draws random numbers, and each
