@@ -29,13 +29,11 @@ from pathlib import Path
 from common import TARGETS, Row, report
 
 SRC = Path(__file__).resolve().parents[1] / "src"
-CPU: list[float] = []  # CPU seconds of each cli() call, in order
 
 
-def cli(cache: str | None, *command: str) -> float:
-    """Wall seconds of one ``pitchbot <command>`` in a fresh interpreter; ``cache``: the Numba
-    cache dir. Its CPU seconds (user + system, less sensitive to a shared machine's load) are
-    appended to :data:`CPU`."""
+def cli(cache: str | None, *command: str) -> tuple[float, float]:
+    """(wall, CPU) seconds of one ``pitchbot <command>`` in a fresh interpreter; ``cache``: the
+    Numba cache dir. CPU is user + system, less sensitive to a shared machine's load."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]))
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = cache
@@ -47,8 +45,7 @@ def cli(cache: str | None, *command: str) -> float:
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         wall = time.perf_counter() - t0
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        CPU.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
-        return wall
+        return wall, after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -57,25 +54,23 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     rows = []
     if args.quick:
-        warm = cli(None, "throw")
-        cpu = {"warm": CPU[0]}
+        warm, warm_cpu = cli(None, "throw")
     else:
         with tempfile.TemporaryDirectory() as bare, tempfile.TemporaryDirectory() as cache:
-            uncached = cli(bare, "throw")
-            compile_s = cli(cache, "precompile")
-            first = cli(cache, "throw")
-            warm = cli(cache, "throw")
-        cpu = dict(zip(("uncached", "precompile", "first", "warm"), CPU))
+            uncached, uncached_cpu = cli(bare, "throw")
+            compile_s, compile_cpu = cli(cache, "precompile")
+            first, first_cpu = cli(cache, "throw")
+            warm, warm_cpu = cli(cache, "throw")
         rows += [Row("install_precompile", "s", compile_s,
                      note=f"pitchbot precompile into an empty Numba cache: the install step's compile, apart "
-                          f"({cpu['precompile']:.1f} s CPU)"),
+                          f"({compile_cpu:.1f} s CPU)"),
                  Row("first_throw", "s", first, target=TARGETS["first_throw"], met=first < 10.0,
                      note=f"first pitchbot throw on a fresh clone after install (its precompile); "
-                          f"{cpu['first']:.1f} s CPU"),
+                          f"{first_cpu:.1f} s CPU"),
                  Row("first_throw_uncached", "s", uncached,
                      note=f"pitchbot throw with an empty cache and no precompile: compile and run together "
-                          f"({cpu['uncached']:.1f} s CPU)")]
-    rows.append(Row("second_throw", "s", warm, note=f"pitchbot throw with the Numba cache filled; {cpu['warm']:.1f} s CPU"))
+                          f"({uncached_cpu:.1f} s CPU)")]
+    rows.append(Row("second_throw", "s", warm, note=f"pitchbot throw with the Numba cache filled; {warm_cpu:.1f} s CPU"))
     report("first_throw", "first pitchbot throw", rows, quick=args.quick)
 
 
