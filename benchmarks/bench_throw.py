@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -103,7 +102,7 @@ def main(argv: list[str] | None = None) -> None:
     # modes and the controller the design sets for them (crossover cap, wind-up, notch, aimed trigger)
     arm = Arm.default()
     assert arm.compliance is not None
-    flexible = dataclasses.replace(arm, compliance=dataclasses.replace(arm.compliance, enabled=True))
+    flexible = arm.with_compliance(enabled=True)
     pf = plan(flexible, batter=Batter.default(), target="middle", speed_mph=90.0)
     th.throw_batch(pf, 64)  # warm-up
     t0 = time.perf_counter()

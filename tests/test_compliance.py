@@ -534,3 +534,14 @@ def test_mujoco_with_the_links_split_at_their_hinges_agrees(pitch_plan):
     # and the links' own effect on those torques is four orders larger (3.97 in measured)
     assert c["rigid_plate_diff_in"] > 1000 * c["plate_diff_in"]
     assert c["elastic_tip_speed_mps"] > 0.5  # 1.33 m/s measured, the issue's one-mode estimate 0.7–1 m/s
+
+
+def test_with_compliance_switches_the_section_and_refuses_a_design_without_one():
+    # Arm.with_compliance is dataclasses.replace of the [compliance] section, validated like the other with_*
+    on = ARM.with_compliance(enabled=True)
+    assert ARM.compliance is not None and not ARM.compliance.enabled  # the shipped design: off
+    assert on.compliance == dataclasses.replace(ARM.compliance, enabled=True)
+    assert on.to_toml() != ARM.to_toml() and Arm.from_toml_string(on.to_toml()).compliance == on.compliance
+    bare = dataclasses.replace(ARM, compliance=None)
+    with pytest.raises(ConfigError, match=r"no compliance section.*\[compliance\]"):
+        bare.with_compliance(enabled=True)

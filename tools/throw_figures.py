@@ -44,7 +44,6 @@ Sections (``--only``, repeatable):
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 
 import numpy as np
@@ -67,8 +66,7 @@ SECTIONS = ("triggers", "mechanisms", "elastic", "modes", "controller", "complia
 
 def enabled(arm: Arm) -> Arm:
     """``arm`` with its ``[compliance]`` switched on (the docs' ``compliant.toml``)."""
-    assert arm.compliance is not None
-    return dataclasses.replace(arm, compliance=dataclasses.replace(arm.compliance, enabled=True))
+    return arm.with_compliance(enabled=True)
 
 
 def plans(arm: Arm) -> dict[float, Plan]:

@@ -144,9 +144,7 @@ def measure(p: Plan, arm: Arm, n: int, *, series: bool = False) -> dict[str, flo
 
 
 def compliant_design() -> Arm:
-    arm = Arm.default()
-    assert arm.compliance is not None
-    return dataclasses.replace(arm, compliance=dataclasses.replace(arm.compliance, enabled=True))
+    return Arm.default().with_compliance(enabled=True)
 
 
 def pitch(arm: Arm) -> Plan:

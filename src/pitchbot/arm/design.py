@@ -428,6 +428,13 @@ class Arm:
                               "add a [spin_device] section to the design file")
         return self.replace(spin_device=dataclasses.replace(self.spin_device, **changes))
 
+    def with_compliance(self, **changes: Any) -> Arm:
+        """A copy with ``[compliance]`` fields replaced, e.g. ``arm.with_compliance(enabled=True)``."""
+        if self.compliance is None:
+            raise ConfigError("<Arm.with_compliance>", "compliance", "the design has no compliance section",
+                              "add a [compliance] section to the design file")
+        return self.replace(compliance=dataclasses.replace(self.compliance, **changes))
+
     # -- masses and dynamic parameters -----------------------------------------------------
     def params(self, *, with_ball: bool = True) -> ArmParams:
         """Dynamic parameters: everything rigid with link i merged into body i.
