@@ -107,7 +107,7 @@ def test_the_gearbox_torque_has_a_dead_zone_of_the_backlash_and_never_pulls():
 # ----------------------------------------------------------------------------- the plant
 def _setup(plant: th.PlantConfig, sensors: th.SensorConfig, controller: th.ControllerConfig, n: int = 1,
            rng: np.random.Generator | None = None):
-    arm = dataclasses.replace(ARM, compliance=dataclasses.replace(ARM.compliance, enabled=True))
+    arm = ARM.with_compliance(enabled=True)
     ctrl = th.control_law(arm, controller)
     ref = th.reference_trajectory(arm, MOTION, ctrl.period, 0.1)
     drive = th.plant_drive(arm, plant, th.plant_factors(plant, n, rng))
@@ -371,7 +371,7 @@ def test_compiled_compliant_loop_with_sensor_noise_equals_numpy_loop():
 def test_the_throw_reports_the_elastic_tip_velocity(pitch_plan):
     # identity: the separation record's elastic velocity is J(q)(q̇ − θ̇) from the simulation's link and
     # motor states; zero on a rigid plant
-    arm = dataclasses.replace(ARM, compliance=dataclasses.replace(ARM.compliance, enabled=True))
+    arm = ARM.with_compliance(enabled=True)
     p = dataclasses.replace(pitch_plan, design_toml=arm.to_toml())
     assert p.arm.compliance.enabled
     r = th.throw(p)
@@ -476,6 +476,7 @@ def test_tube_tables_are_checked_with_clear_errors():
 
 
 def _release_of(arm: Arm, plant: th.PlantConfig, substeps: int) -> np.ndarray:
+    # not with_compliance: its validating round trip would recompute a test's scaled hinges from the tubes
     arm = dataclasses.replace(arm, compliance=dataclasses.replace(arm.compliance, enabled=True))
     ctrl = th.control_law(arm, th.ControllerConfig.perfect())
     ref = th.reference_trajectory(arm, MOTION, ctrl.period, 0.1)
@@ -493,7 +494,7 @@ def test_infinitely_stiff_link_hinges_reproduce_the_compliant_joint_plant():
     assert stiff.compliance.hinge[1] > 1e4 * stiff.compliance.stiffness[1]
     cfg = th.PlantConfig.perfect(backlash=False, link_modes=True)  # on: the shipped design keeps them off
     # the gearbox-only reference is the design with its links' modes off (its controller on the gearboxes too)
-    gear = _release_of(dataclasses.replace(ARM, compliance=dataclasses.replace(c, link_modes=False)),
+    gear = _release_of(ARM.with_compliance(link_modes=False),
                        dataclasses.replace(cfg, link_modes=False), 2)
     with_links = _release_of(ARM, cfg, 2)
     nearly = _release_of(stiff, cfg, 2)

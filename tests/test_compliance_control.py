@@ -3,7 +3,6 @@ the nominal compliant model, and what they buy at 100 mph, zone 5 (docs/throw.md
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -15,7 +14,7 @@ from pitchbot.arm.params import ArmParams
 from pitchbot.throwing import throw as th
 
 RIGID = Arm.default()  # the shipped design: compliance table present, not enabled
-COMPLIANT = dataclasses.replace(RIGID, compliance=dataclasses.replace(RIGID.compliance, enabled=True))
+COMPLIANT = RIGID.with_compliance(enabled=True)
 
 
 @pytest.fixture(scope="module")
@@ -180,7 +179,7 @@ def test_a_standard_modulus_tube_is_what_the_shipped_design_could_not_hold(plans
         text = COMPLIANT.to_toml().replace(f"modulus = {c.tubes[1].modulus!r}", "modulus = 127000000000.0")  # type: ignore[union-attr]
         arm = Arm.from_toml_string(text)
         assert arm.compliance is not None and arm.compliance.tubes[1].modulus == 127e9  # type: ignore[union-attr]
-        return dataclasses.replace(arm, compliance=dataclasses.replace(arm.compliance, enabled=True, link_modes=link_modes))
+        return arm.with_compliance(enabled=True, link_modes=link_modes)
 
     bent = th.PlantConfig(compliance=True, link_modes=True)
     series = plan(design(True), batter=Batter.default(), target=5, speed_mph=100.0)

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -28,7 +27,7 @@ def _design(modulus: float | None, link_modes: bool) -> Arm:
         text = text.replace(f"modulus = {c.tubes[1].modulus!r}", f"modulus = {modulus!r}")  # type: ignore[union-attr]
     arm = Arm.from_toml_string(text)
     assert arm.compliance is not None
-    return dataclasses.replace(arm, compliance=dataclasses.replace(arm.compliance, enabled=True, link_modes=link_modes))
+    return arm.with_compliance(enabled=True, link_modes=link_modes)
 
 
 def test_with_the_links_modes_on_the_controller_is_set_on_the_series_joint():

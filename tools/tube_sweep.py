@@ -115,7 +115,7 @@ def scale_hinges(arm: Arm, factor: float) -> Arm:
     c = arm.compliance
     assert c is not None
     if not math.isfinite(factor):
-        return dataclasses.replace(arm, compliance=dataclasses.replace(c, link_modes=False))
+        return arm.with_compliance(link_modes=False)
     tubes = tuple(None if t is None else dataclasses.replace(t, modulus=t.modulus * factor) for t in c.tubes)
     hinge = tuple(h * factor for h in c.hinge)
     comp = dataclasses.replace(c, tubes=tubes, hinge=hinge, link_modes=True)  # type: ignore[arg-type]
