@@ -374,6 +374,21 @@ def test_sincos_constants_and_accuracy():
         xs = x[::50]
     np.testing.assert_allclose(sc[:, 0], np.sin(xs), rtol=0, atol=4e-16)
     np.testing.assert_allclose(sc[:, 1], np.cos(xs), rtol=0, atol=4e-16)
+    # the minimax polynomials alone (exact arithmetic on the float64 coefficients) against mpmath's
+    # sin and cos on the reduced interval |r| ≤ π/4: 6.5e-18 (sin, relative) and 9.0e-19 (cos), below
+    # the 5.9e-17 and 1.1e-18 of the Taylor polynomials to r¹⁵ and r¹⁶ they replaced (the same loop
+    # on those coefficients) and well below one ulp (1.1e-16)
+    mp.mp.prec = 120
+    S = [mp.mpf(c) for c in (cf.S1, cf.S2, cf.S3, cf.S4, cf.S5, cf.S6)]
+    C = [mp.mpf(c) for c in (cf.C1, cf.C2, cf.C3, cf.C4, cf.C5, cf.C6)]
+    worst_s = worst_c = mp.mpf(0)
+    for r in mp.linspace(mp.mpf(1) / 1000, mp.pi / 4, 600):
+        u = r * r
+        ps = r + r * u * sum(c * u**j for j, c in enumerate(S))
+        pc = 1 - u / 2 + u * u * sum(c * u**j for j, c in enumerate(C))
+        worst_s = max(worst_s, abs(ps / mp.sin(r) - 1))
+        worst_c = max(worst_c, abs(pc - mp.cos(r)))
+    assert worst_s < 7e-18 and worst_c < 1e-18, (worst_s, worst_c)
 
 
 # ----------------------------------------------------------------- bad input

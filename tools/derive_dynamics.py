@@ -5,6 +5,7 @@ Run from the repository root (a few seconds); the output is deterministic, and
 
     python tools/derive_dynamics.py                      # rewrites src/pitchbot/arm/closed_form.py
     python tools/derive_dynamics.py --output /tmp/cf.py  # writes elsewhere (the test does this)
+    python tools/derive_dynamics.py --fit-sincos         # prints the sincos coefficients (a minute)
 
 Derivation (Siciliano et al., *Robotics: Modelling, Planning and Control*, 2009, §2.8, §7.3):
 
@@ -40,6 +41,7 @@ import argparse
 import pathlib
 import sys
 import textwrap
+from collections.abc import Callable
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
@@ -298,11 +300,61 @@ def emit_function(name: str, args: str, pre: list[tuple[sp.Symbol, sp.Expr]], ou
     return "\n".join(lines) + "\n", int(ops)
 
 
+def fit_sincos(nodes: int = 200, iterations: int = 60) -> tuple[list[float], list[float]]:
+    """Minimax coefficients S1…S6, C1…C6 of the generated ``sincos`` (about a minute, mpmath).
+
+    sin r = r + r·u·S(u) and cos r = 1 − u/2 + u²·C(u), u = r² ∈ [0, (π/4)²], S and C of
+    degree 5. Each is a weighted least-squares fit on ``nodes`` Chebyshev nodes (weight u for
+    S, the error of sin relative to r; u² for C, the absolute error of cos) at 200 bits, then
+    Lawson's iteration (reweighting every node by its error) towards the equal-ripple minimax
+    fit. Returns the coefficients rounded to float64, lowest power first.
+    """
+    import mpmath as mp
+
+    mp.mp.prec = 200
+    top = (mp.pi / 4) ** 2
+    xs = [top / 2 * (1 - mp.cos(mp.pi * (i + mp.mpf(1) / 2) / nodes)) for i in range(nodes)]
+
+    def fit(f: Callable[[mp.mpf], mp.mpf], w: Callable[[mp.mpf], mp.mpf]) -> list[float]:
+        ys, ws = [f(x) for x in xs], [w(x) ** 2 for x in xs]
+        lawson = [mp.mpf(1)] * nodes
+        for _ in range(iterations):
+            a, b = mp.matrix(6, 6), mp.matrix(6, 1)
+            for x, y, wt, lw in zip(xs, ys, ws, lawson):
+                pw = [x**j for j in range(6)]
+                for i in range(6):
+                    b[i] += wt * lw * pw[i] * y
+                    for j in range(6):
+                        a[i, j] += wt * lw * pw[i] * pw[j]
+            c = mp.lu_solve(a, b)
+            err = [abs(w(x) * (sum(c[j] * x**j for j in range(6)) - y)) for x, y in zip(xs, ys)]
+            total = sum(lw * e for lw, e in zip(lawson, err))
+            lawson = [lw * e / total for lw, e in zip(lawson, err)]
+        return [float(c[j]) for j in range(6)]
+
+    def sin_part(u: mp.mpf) -> mp.mpf:
+        return (mp.sin(mp.sqrt(u)) / mp.sqrt(u) - 1) / u
+
+    def cos_part(u: mp.mpf) -> mp.mpf:
+        return (mp.cos(mp.sqrt(u)) - 1 + u / 2) / u**2
+
+    return fit(sin_part, lambda u: u), fit(cos_part, lambda u: u * u)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--output", type=pathlib.Path, default=OUT,
                     help=f"where to write the module (default: {OUT.relative_to(OUT.parents[3])})")
-    out = ap.parse_args(argv).output
+    ap.add_argument("--fit-sincos", action="store_true",
+                    help="print the minimax coefficients of the generated sincos (fit_sincos) and exit")
+    args = ap.parse_args(argv)
+    if args.fit_sincos:
+        s, c = fit_sincos()
+        for name, coeffs in (("S", s), ("C", c)):
+            for i, v in enumerate(coeffs):
+                print(f'{name}{i + 1} = float.fromhex("{v.hex()}")')
+        return
+    out = args.output
     B, U = derive()
     g = [d_dq(U, k) for k in range(3)]
     L = Lumper()
@@ -565,21 +617,38 @@ KERNELS = textwrap.dedent('''\
     MAX_ANGLE = 1.0e5
 
 
+    # Minimax polynomials on |r| ≤ π/4, u = r²: sin r = r + r·u·(S1 + u·S2 + … + u⁵·S6) (degree
+    # 13) and cos r = 1 − u/2 + u²·(C1 + u·C2 + … + u⁵·C6) (degree 14), fitted by
+    # ``python tools/derive_dynamics.py --fit-sincos`` (mpmath, 200 bits: weighted least squares
+    # on 200 Chebyshev nodes, Lawson-iterated towards equal ripple). Worst error of the
+    # polynomials on the interval: 6.5e-18 relative (sin) and 9.0e-19 absolute (cos), where the
+    # Taylor polynomials they replace (to r¹⁵ and r¹⁶) had 5.9e-17 and 1.1e-18, with one
+    # multiply-add more each. Checked against mpmath in the tests.
+    S1 = float.fromhex("-0x1.5555555555549p-3")
+    S2 = float.fromhex("0x1.111111110f880p-7")
+    S3 = float.fromhex("-0x1.a01a019c12697p-13")
+    S4 = float.fromhex("0x1.71de35787348bp-19")
+    S5 = float.fromhex("-0x1.ae5e66d435d65p-26")
+    S6 = float.fromhex("0x1.5d932f2039111p-33")
+    C1 = float.fromhex("0x1.555555555554cp-5")
+    C2 = float.fromhex("-0x1.6c16c16c15184p-10")
+    C3 = float.fromhex("0x1.a01a019cb26bcp-16")
+    C4 = float.fromhex("-0x1.27e4f80a74562p-22")
+    C5 = float.fromhex("0x1.1ee9ec467dbdcp-29")
+    C6 = float.fromhex("-0x1.8faecea10b886p-37")
+
+
     def sincos(x):
         """(sin x, cos x) to about 1 ulp for |x| ≤ MAX_ANGLE, branch-free so loops vectorise.
 
-        Range reduction to r ∈ [−π/4, π/4], then Taylor polynomials (sin to r¹⁵, cos to
-        r¹⁶: the first omitted terms are below 5e-17 on that interval), then the quadrant.
+        Range reduction to r ∈ [−π/4, π/4], then the minimax polynomials S, C above, then the
+        quadrant.
         """
         k = math.floor(x * TWO_OVER_PI + 0.5)
         r = ((x - k * PIO2_A) - k * PIO2_B) - k * PIO2_C
         r2 = r * r
-        sp = r + r * r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (
-            1.0 / 362880.0 + r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0 + r2 * (
-                -1.0 / 1307674368000.0)))))))
-        cp = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 + r2 * (
-            -1.0 / 3628800.0 + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0 + r2 * (
-                1.0 / 20922789888000.0))))))))
+        sp = r + r * r2 * (S1 + r2 * (S2 + r2 * (S3 + r2 * (S4 + r2 * (S5 + r2 * S6)))))
+        cp = 1.0 + r2 * (-0.5 + r2 * (C1 + r2 * (C2 + r2 * (C3 + r2 * (C4 + r2 * (C5 + r2 * C6))))))
         quadrant = int(k) & 3
         s = cp if quadrant & 1 else sp
         c = sp if quadrant & 1 else cp

@@ -27,7 +27,7 @@ design batches, once, by :class:`DynamicsModel` (the prepared model: Pinocchio's
 held by the caller, e.g. :meth:`pitchbot.arm.design.Arm.dynamics_model`). A state then costs one sincos of
 q2 and one of q3 (about 40 flops each), plus about 50 flops for B or 150 for τ. The loops over
 the batch are compiled with numba (``@njit(cache=True)``), use an in-house branch-free sincos
-(Cody–Waite reduction and Taylor polynomials) that vectorises, and allow reassociation of sums
+(Cody–Waite reduction and minimax polynomials) that vectorises, and allow reassociation of sums
 but not ``nnan``/``ninf``, so NaN still propagates.
 
 For one design (the common case) τ and B run *interleaved* kernels
