@@ -134,9 +134,9 @@ def floor_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
     """Memory floors: stream the bytes of τ and B (in and out, flat (3N,) / (9N,)) with no arithmetic.
 
     τ reads q, dq, ddq (72 B a state) and writes 24 B; B reads q (24 B) and writes 72 B. These
-    loops move the same bytes in contiguous, vectorised streams (stride 1 in, stride 3 out for
-    B, which LLVM writes with shuffles), so a kernel that computes can approach them but not
-    beat them.
+    loops move the same bytes in contiguous, vectorised streams (for B one stream in and three
+    out, 3N values each, as the (3, 3, N) block that ``closed_form.mass_matrix_flat_kernel``
+    writes), so a kernel that computes can approach them but not beat them.
     """
     import numba
 
@@ -147,12 +147,12 @@ def floor_kernels() -> tuple[Callable[..., None], Callable[..., None]]:
 
     @numba.njit(error_model="numpy")
     def stream_b(q, out):  # pragma: no cover - compiled
-        three = numba.uint64(3)
-        for j in range(numba.uint64(q.shape[0])):
+        m = q.shape[0]
+        for j in range(m):
             v = q[j]
-            out[three * j] = v
-            out[three * j + numba.uint64(1)] = v
-            out[three * j + numba.uint64(2)] = v
+            out[j] = v
+            out[m + j] = v
+            out[2 * m + j] = v
 
     return stream_tau, stream_b
 

@@ -151,13 +151,11 @@ def test_numba_and_numpy_backends_agree_on_a_batch():
 def test_interleaved_kernels_on_ragged_batches_and_large_angles():
     # expected: the numpy backend (np.sin/np.cos, the same generated expressions, another loop) to
     # 1e-14 of the quantity's size, and the slow reference (DH products) on a few states to 1e-10.
-    # The batch sizes straddle the vector width (8 states), LLVM's unrolled body (16-32) and B's
-    # blocks of cf.FLAT_BLOCK = 32 states: the vectorised loops, their scalar remainders and a
-    # ragged last block must agree for every N, 0 and 1 included.
+    # The batch sizes straddle the vector width (8 states) and LLVM's unrolled body (16-32): the
+    # vectorised loops and their scalar remainders must agree for every N, 0 and 1 included.
     rng = np.random.default_rng(31)
     P = random_params(rng)
     M = dyn.DynamicsModel(P)
-    assert cf.FLAT_BLOCK == 32  # the sizes below straddle its multiples
     for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 257, 1003):
         q, dq, ddq = rng.uniform(-7, 7, (3, n, 3)) * [[[1.0]], [[10.0]], [[100.0]]]
         if n > 2:
@@ -171,8 +169,16 @@ def test_interleaved_kernels_on_ragged_batches_and_large_angles():
         B = dyn.mass_matrix(M, q)
         assert B.shape == (n, 3, 3)
         close(B, dyn.mass_matrix(M, q, backend="numpy"), 1e-14)
+        # the layout mass_matrix documents: a view of a (3, 3, n) block, each entry's n values contiguous
+        assert n == 0 or B.strides == (8, 24 * n, 8 * n)
         for k in range(min(n, 3)):
             close(B[k], ref.mass_matrix(P, q[k]))
+    # a batch of any shape gets its (3, 3, *batch) block seen as (*batch, 3, 3)
+    q = rng.uniform(-7, 7, (4, 5, 3))
+    B = dyn.mass_matrix(M, q)
+    assert B.shape == (4, 5, 3, 3)
+    close(B, dyn.mass_matrix(M, q, backend="numpy"), 1e-14)
+    close(B[2, 3], ref.mass_matrix(P, q[2, 3]))
     # the fast sincos keeps ~1 ulp up to MAX_ANGLE inside the kernels (it is not reassociated there)
     q, dq, ddq = rng.uniform(-1, 1, (3, 300, 3)) * [[[1e5]], [[10.0]], [[100.0]]]
     close(dyn.inverse_dynamics(M, q, dq, ddq), dyn.inverse_dynamics(M, q, dq, ddq, backend="numpy"), 1e-14)

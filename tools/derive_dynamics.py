@@ -678,10 +678,6 @@ KERNELS = textwrap.dedent('''\
 
 
     BLOCK = 256  # states per block: the block's scratch arrays stay in L1 cache
-    # states per block of mass_matrix_flat_kernel: at 1e5 states 32 was 15-25 % faster than 256
-    # (measured under load; perhaps the out-of-order core then overlaps one block's stores with
-    # the next block's arithmetic), and as fast on a batch that stays in cache
-    FLAT_BLOCK = 32
 
 
     if HAVE_NUMBA:
@@ -918,59 +914,42 @@ KERNELS = textwrap.dedent('''\
 
         @_jit
         def mass_matrix_flat_kernel(pn, q, out):
-            """B of N states, one design: q is the (N, 3) rows flattened to (3N,), out (N, 3, 3) to (9N,).
+            """B of N states, one design: q is the (N, 3) rows flattened to (3N,); out (9N,) is the
+            (3, 3, N) block of B's entries, entry (i, j) of state n at out[(3i + j)·N + n].
 
             pn: (N_LUMPED,) lumped parameters. Returns 1 if some |q2| or |q3| exceeds MAX_ANGLE.
 
-            As inverse_dynamics_flat_kernel, but nine outputs a state: stored with stride 9, LLVM
-            scatters them (measured 22 ns a state at 1e5, the blocked kernel 13), so each block of FLAT_BLOCK
-            states goes out in two stride-3 steps that it does with shuffles: the rows
-            (b11 b12 b13), (b12 b22 b23), (b13 b23 b33) of each state into three scratch rows, then
-            those into out. Unsigned indices: a signed one that numba cannot prove non-negative
-            gets a wraparound select, and LLVM then leaves the loop scalar. A non-finite q1 gives
-            NaN, as there.
+            Structure of arrays on the way out, so LLVM stores whole vectors without transposing
+            (pitchbot.arm.dynamics.mass_matrix returns the block as a (N, 3, 3) view). The (N, 3, 3)
+            rows written in C order cost more than the arithmetic: stored with stride 9, LLVM
+            scatters them (measured 22 ns a state at 1e5); in two stride-3 steps through a scratch
+            block, with shuffles, 10-12 ns against this kernel's 7-8 in the same runs. The loop
+            stores the six entries of the upper triangle; a second pass copies the three below the
+            diagonal: nine output streams in one loop exceed LLVM's limit on run-time alias checks
+            (eight pointers), and it then leaves the loop scalar (measured 30 ns a state). q1 is
+            read as in inverse_dynamics_flat_kernel (a non-finite q1 gives NaN).
             """
             n_all = q.shape[0] // 3
             bad = 0
-            t = np.empty((3, 3 * FLAT_BLOCK))
-            r1 = t[0]
-            r2 = t[1]
-            r3 = t[2]
-            one = _numba.uint64(1)
-            two = _numba.uint64(2)
-            three = _numba.uint64(3)
-            for n0 in range(0, n_all, FLAT_BLOCK):
-                m = _numba.uint64(min(FLAT_BLOCK, n_all - n0))
-                base = _numba.uint64(n0)
-                for i in range(m):
-                    n = three * (base + i)
-                    x1 = q[n]
-                    x2 = q[n + one]
-                    x3 = q[n + two]
-                    bad |= (abs(x2) > MAX_ANGLE) | (abs(x3) > MAX_ANGLE)
-                    s2, c2 = sincos(x2)
-                    s3, c3 = sincos(x3)
-                    b11, b12, b13, b22, b23, b33 = mass_matrix_terms_inline(pn, c2, s2, c3, s3)
-                    z = 0.0 * x1
-                    b12 += z
-                    b13 += z
-                    b23 += z
-                    j = three * i
-                    r1[j] = b11 + z
-                    r1[j + one] = b12
-                    r1[j + two] = b13
-                    r2[j] = b12
-                    r2[j + one] = b22 + z
-                    r2[j + two] = b23
-                    r3[j] = b13
-                    r3[j + one] = b23
-                    r3[j + two] = b33 + z
-                k0 = three * three * base
-                for j in range(three * m):
-                    k = k0 + three * j
-                    out[k] = r1[j]
-                    out[k + one] = r2[j]
-                    out[k + two] = r3[j]
+            for n in range(n_all):
+                x1 = q[3 * n]
+                x2 = q[3 * n + 1]
+                x3 = q[3 * n + 2]
+                bad |= (abs(x2) > MAX_ANGLE) | (abs(x3) > MAX_ANGLE)
+                s2, c2 = sincos(x2)
+                s3, c3 = sincos(x3)
+                b11, b12, b13, b22, b23, b33 = mass_matrix_terms_inline(pn, c2, s2, c3, s3)
+                z = 0.0 * x1
+                out[n] = b11 + z
+                out[n_all + n] = b12 + z
+                out[2 * n_all + n] = b13 + z
+                out[4 * n_all + n] = b22 + z
+                out[5 * n_all + n] = b23 + z
+                out[8 * n_all + n] = b33 + z
+            for n in range(n_all):
+                out[3 * n_all + n] = out[n_all + n]
+                out[6 * n_all + n] = out[2 * n_all + n]
+                out[7 * n_all + n] = out[5 * n_all + n]
             return bad
 
 ''')

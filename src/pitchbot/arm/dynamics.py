@@ -35,8 +35,11 @@ For one design (the common case) τ and B run *interleaved* kernels
 are read as flat arrays with a constant stride of 3, the generated expressions are inlined in
 numba's IR, and LLVM vectorises the whole per-state body across states (8 states to an
 AVX-512 register). The structure-of-arrays transposes happen in registers (shuffles), not in
-scratch blocks; B's nine outputs a state go out in two stride-3 steps through a block of 32
-states, because stored with stride 9 LLVM scatters them (slow). To make the three angles of a
+scratch blocks. B is written as a structure of arrays, a (3, 3, N) block that
+:func:`mass_matrix` returns as a (N, 3, 3) view, because putting its nine entries a state
+into C order costs more than computing them (stored with stride 9 LLVM scatters them; in two
+stride-3 steps with shuffles, as this kernel did before, it took 10-12 ns a state against
+7-8 ns for the block, measured alternately at 10⁵ states). To make the three angles of a
 state one load group (shuffles, not gathers) the kernels read q1 too, which the dynamics do
 not depend on: it enters as 0·q1, so a non-finite q1 gives NaN (the other paths ignore q1).
 One design per state takes the blocked kernels (blocks of 256 states, sincos of a block
@@ -395,7 +398,10 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
     Returns
     -------
     B : ndarray, shape (..., 3, 3)
-        Symmetric positive-definite inertia matrix [kg·m²].
+        Symmetric positive-definite inertia matrix [kg·m²]. A batch on one design with numba
+        comes as a view of a (3, 3, ...) block, each entry's values contiguous (what the
+        fastest kernel writes, see the module docstring), not in C order; the other paths
+        return C order. ``np.ascontiguousarray(B)`` gives C order where a caller needs it.
     """
     prep = model if type(model) is _DM else prepare(model)
     if prep.single and type(q) is _ND and q.ndim == 1 and backend == "auto":
@@ -412,12 +418,13 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
     batch, (qf,) = _setup(prep, (q,))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
     if _use_numba(backend):
-        out = np.empty((qf.shape[0], 3, 3))
-        if pf.shape[0] == 1:  # one design: the interleaved kernel, as in inverse_dynamics
-            if cf.mass_matrix_flat_kernel(pf[0], qf.reshape(-1), out.reshape(-1)):
+        if pf.shape[0] == 1:  # one design: the interleaved kernel, into a (3, 3, *batch) block
+            block = np.empty((3, 3) + batch)
+            if cf.mass_matrix_flat_kernel(pf[0], qf.reshape(-1), block.reshape(-1)):
                 _check_angles(float(np.abs(qf[:, 1:]).max()))
-        else:
-            _check_angles(cf.mass_matrix_kernel(pf, qf, out))
+            return np.moveaxis(block, (0, 1), (-2, -1))
+        out = np.empty((qf.shape[0], 3, 3))
+        _check_angles(cf.mass_matrix_kernel(pf, qf, out))
     else:
         out = _stack(cf.mass_matrix_terms(pf.T, *_trig(qf)), qf.shape[0])[:, _UPPER]
     return out.reshape(batch + (3, 3))
