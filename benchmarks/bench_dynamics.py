@@ -301,6 +301,15 @@ def main(argv: list[str] | None = None) -> None:
                                    (f"mass_matrix      {backend}, batch {n}", run_mm, "crba")):
                 (slow if backend == "numpy" else contenders)[label], per_state[label] = fn, n * calls
                 keys.append((label, key))
+    if dyn.HAVE_NUMBA:
+        # mass_matrix returns a view of the (3, 3, N) block its kernel writes: what C order costs on
+        # top. In the numpy rows' rounds: its second 7 MB array page-faults the next ones, as theirs do.
+        def run_mm_c(qs=q) -> None:
+            np.ascontiguousarray(dyn.mass_matrix(M, qs))
+
+        label = f"mass_matrix numba + C order, batch {big}"
+        slow[label], per_state[label] = run_mm_c, big
+        keys.append((label, "crba"))
     floors: list[tuple[str, str]] = []
     if dyn.HAVE_NUMBA:
         # what bounds the batched kernels: the same bytes streamed (memory), and the kernels on a
