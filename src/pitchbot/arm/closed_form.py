@@ -645,7 +645,8 @@ if HAVE_NUMBA:
         (pitchbot.arm.dynamics.mass_matrix returns the block as a (N, 3, 3) view). The (N, 3, 3)
         rows written in C order cost more than the arithmetic: stored with stride 9, LLVM
         scatters them (measured 22 ns a state at 1e5); in two stride-3 steps through a scratch
-        block, with shuffles, 10-12 ns against this kernel's 7-8 in the same runs. The loop
+        block, with shuffles (the kernel before this one), 10.1-10.7 ns against this kernel's
+        6.7-7.5, side by side in one process at 1e5 states (load average 3.5). The loop
         stores the six entries of the upper triangle; a second pass copies the three below the
         diagonal: nine output streams in one loop exceed LLVM's limit on run-time alias checks
         (eight pointers), and it then leaves the loop scalar (measured 30 ns a state). q1 is

@@ -34,12 +34,13 @@ For one design (the common case) τ and B run *interleaved* kernels
 (``closed_form.inverse_dynamics_flat_kernel``, ``mass_matrix_flat_kernel``): the (N, 3) rows
 are read as flat arrays with a constant stride of 3, the generated expressions are inlined in
 numba's IR, and LLVM vectorises the whole per-state body across states (8 states to an
-AVX-512 register). The structure-of-arrays transposes happen in registers (shuffles), not in
-scratch blocks. B is written as a structure of arrays, a (3, 3, N) block that
-:func:`mass_matrix` returns as a (N, 3, 3) view, because putting its nine entries a state
-into C order costs more than computing them (stored with stride 9 LLVM scatters them; in two
-stride-3 steps with shuffles, as this kernel did before, it took 10-12 ns a state against
-7-8 ns for the block, measured alternately at 10⁵ states). To make the three angles of a
+AVX-512 register). The structure-of-arrays transposes of the inputs happen in registers
+(shuffles), not in scratch blocks. B goes out as a structure of arrays, a (3, 3, N) block
+that :func:`mass_matrix` returns as a (N, 3, 3) view, because putting its nine entries a
+state into C order costs more than computing them (stored with stride 9 LLVM scatters them;
+in two stride-3 steps with shuffles, as this kernel did before, 10.1–10.7 ns a state against
+6.7–7.5 ns for the block, side by side in one process at 10⁵ states, load average 3.5). A
+caller that needs C order pays for it with ``np.ascontiguousarray``. To make the three angles of a
 state one load group (shuffles, not gathers) the kernels read q1 too, which the dynamics do
 not depend on: it enters as 0·q1, so a non-finite q1 gives NaN (the other paths ignore q1).
 One design per state takes the blocked kernels (blocks of 256 states, sincos of a block
