@@ -151,12 +151,14 @@ def test_numba_and_numpy_backends_agree_on_a_batch():
 def test_interleaved_kernels_on_ragged_batches_and_large_angles():
     # expected: the numpy backend (np.sin/np.cos, the same generated expressions, another loop) to
     # 1e-14 of the quantity's size, and the slow reference (DH products) on a few states to 1e-10.
-    # The batch sizes straddle the vector width (8 states) and LLVM's unrolled body (16-32): the
-    # vectorised loops and their scalar remainders must agree for every N, 0 and 1 included.
+    # The batch sizes straddle the vector width (8 states), LLVM's unrolled body (16-32) and B's
+    # blocks of cf.MASS_BLOCK = 2048 states: the vectorised loops, their scalar remainders and a
+    # ragged last block must agree for every N, 0 and 1 included.
     rng = np.random.default_rng(31)
     P = random_params(rng)
     M = dyn.DynamicsModel(P)
-    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 257, 1003):
+    assert cf.MASS_BLOCK == 2048  # the sizes below straddle its multiples
+    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 257, 1003, 2047, 2048, 2049, 4103):
         q, dq, ddq = rng.uniform(-7, 7, (3, n, 3)) * [[[1.0]], [[10.0]], [[100.0]]]
         if n > 2:
             dq[1] = 0.0  # sign(0) = 0 in both backends

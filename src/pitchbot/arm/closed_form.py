@@ -400,6 +400,10 @@ def ldl_solve(b11, b12, b13, b22, b23, b33, r1, r2, r3):
 
 
 BLOCK = 256  # states per block: the block's scratch arrays stay in L1 cache
+# states per block of mass_matrix_flat_kernel (147 kB of B, in L2 cache for its second pass):
+# at 1e5 states 90-118x crba's loop in four runs against 79-85x in three without blocks
+# (bench_dynamics.py --cpu-time, load average 5.6-7.4)
+MASS_BLOCK = 2048
 
 
 if HAVE_NUMBA:
@@ -649,30 +653,42 @@ if HAVE_NUMBA:
         6.7-7.5, side by side in one process at 1e5 states (load average 3.5). The loop
         stores the six entries of the upper triangle; a second pass copies the three below the
         diagonal: nine output streams in one loop exceed LLVM's limit on run-time alias checks
-        (eight pointers), and it then leaves the loop scalar (measured 30 ns a state). q1 is
-        read as in inverse_dynamics_flat_kernel (a non-finite q1 gives NaN).
+        (eight pointers), and it then leaves the loop scalar (measured 30 ns a state). Both
+        passes run per block of MASS_BLOCK states, so the second reads from cache; unsigned
+        indices, as a signed one that numba cannot prove non-negative gets a wraparound
+        select and LLVM then leaves the loop scalar (measured: 30 ns). q1 is read as in
+        inverse_dynamics_flat_kernel (a non-finite q1 gives NaN).
         """
         n_all = q.shape[0] // 3
         bad = 0
-        for n in range(n_all):
-            x1 = q[3 * n]
-            x2 = q[3 * n + 1]
-            x3 = q[3 * n + 2]
-            bad |= (abs(x2) > MAX_ANGLE) | (abs(x3) > MAX_ANGLE)
-            s2, c2 = sincos(x2)
-            s3, c3 = sincos(x3)
-            b11, b12, b13, b22, b23, b33 = mass_matrix_terms_inline(pn, c2, s2, c3, s3)
-            z = 0.0 * x1
-            out[n] = b11 + z
-            out[n_all + n] = b12 + z
-            out[2 * n_all + n] = b13 + z
-            out[4 * n_all + n] = b22 + z
-            out[5 * n_all + n] = b23 + z
-            out[8 * n_all + n] = b33 + z
-        for n in range(n_all):
-            out[3 * n_all + n] = out[n_all + n]
-            out[6 * n_all + n] = out[2 * n_all + n]
-            out[7 * n_all + n] = out[5 * n_all + n]
+        nu = _numba.uint64(n_all)
+        one = _numba.uint64(1)
+        two = _numba.uint64(2)
+        three = _numba.uint64(3)
+        for b0 in range(0, n_all, MASS_BLOCK):
+            base = _numba.uint64(b0)
+            m = _numba.uint64(min(MASS_BLOCK, n_all - b0))
+            for i in range(m):
+                n = base + i
+                x1 = q[three * n]
+                x2 = q[three * n + one]
+                x3 = q[three * n + two]
+                bad |= (abs(x2) > MAX_ANGLE) | (abs(x3) > MAX_ANGLE)
+                s2, c2 = sincos(x2)
+                s3, c3 = sincos(x3)
+                b11, b12, b13, b22, b23, b33 = mass_matrix_terms_inline(pn, c2, s2, c3, s3)
+                z = 0.0 * x1
+                out[n] = b11 + z
+                out[nu + n] = b12 + z
+                out[two * nu + n] = b13 + z
+                out[_numba.uint64(4) * nu + n] = b22 + z
+                out[_numba.uint64(5) * nu + n] = b23 + z
+                out[_numba.uint64(8) * nu + n] = b33 + z
+            for i in range(m):
+                n = base + i
+                out[three * nu + n] = out[nu + n]
+                out[_numba.uint64(6) * nu + n] = out[two * nu + n]
+                out[_numba.uint64(7) * nu + n] = out[_numba.uint64(5) * nu + n]
         return bad
 
 
