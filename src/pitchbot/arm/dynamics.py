@@ -47,17 +47,17 @@ One design per state takes the blocked kernels (blocks of 256 states, sincos of 
 first, then the closed form per state, not vectorised across states).
 
 Measured with ``python benchmarks/bench_dynamics.py --cpu-time`` on the 2-core development
-machine (shared, load average 6.4–7.4), one thread, per state at batch 10⁵, against
-Pinocchio 4.1's ``rnea``/``crba`` called per state from Python in the same rounds (1.6–2.9 µs
-and 1.0–1.9 µs under that load), three runs: inverse dynamics 12–27 ns (107–140×), mass
-matrix 12–24 ns (79–85×). What bounds them, in the same runs: streaming the same bytes in
-and out with no arithmetic takes 7–14 ns a state (τ) and 7–16 ns (B), and the kernels on a
-batch that stays in cache take 10–15 ns (τ, compute-bound: about 250 flops a state) and
-6–9 ns (B, 163–204× in cache). At 10⁵ states B is bound by memory, not arithmetic: it takes
-1.5–1.6× its memory floor (72 bytes out a state, plus its second pass over three rows) and
-2–2.6× its time in cache. B with ``np.ascontiguousarray`` (C order) takes 69–111 ns. The blocked kernels that ``main`` used before the interleaved ones: 34–38 ns
-(τ, 33–37×) and 24–31 ns (B, 25–47×) in an earlier session. The same closed form in plain
-numpy takes 580–870 ns (τ) and 270–390 ns (B).
+machine (shared, load average 5.6–6.3), one thread, per state at batch 10⁵, against
+Pinocchio 4.1's ``rnea``/``crba`` called per state from Python in the same rounds (1.4–2.2 µs
+and 0.8–1.4 µs under that load), four runs: inverse dynamics 11–13 ns (122–176×), mass
+matrix 8.6–12 ns (91–118×). What bounds them, in the same runs: streaming the same bytes in
+and out with no arithmetic takes 5.3–8.0 ns a state (τ) and 4.5–7.9 ns (B), and the kernels
+on a batch that stays in cache take 9.8–11.0 ns (τ, compute-bound: about 250 flops a state)
+and 5.9–6.8 ns (B, 136–208× in cache). At 10⁵ states B is bound by memory, not arithmetic:
+it takes 1.3–2.0× its memory floor and 1.5–1.8× its time in cache. B with
+``np.ascontiguousarray`` (C order) takes 56–76 ns. The blocked kernels that ``main`` used
+before the interleaved ones: 34–38 ns (τ, 33–37×) and 24–31 ns (B, 25–47×) in an earlier
+session. The same closed form in plain numpy takes 510–620 ns (τ) and 210–290 ns (B).
 
 The batch loops stay serial. Spreading the blocks over both cores with ``numba.prange``
 (``bench_dynamics.py --prange``) gave the same numbers and, at 10⁴ states with the shared
