@@ -152,13 +152,13 @@ def test_interleaved_kernels_on_ragged_batches_and_large_angles():
     # expected: the numpy backend (np.sin/np.cos, the same generated expressions, another loop) to
     # 1e-14 of the quantity's size, and the slow reference (DH products) on a few states to 1e-10.
     # The batch sizes straddle the vector width (8 states), LLVM's unrolled body (16-32) and B's
-    # blocks of cf.FLAT_BLOCK = 32 states: the vectorised loops, their scalar remainders and a
+    # blocks of cf.MASS_BLOCK = 2048 states: the vectorised loops, their scalar remainders and a
     # ragged last block must agree for every N, 0 and 1 included.
     rng = np.random.default_rng(31)
     P = random_params(rng)
     M = dyn.DynamicsModel(P)
-    assert cf.FLAT_BLOCK == 32  # the sizes below straddle its multiples
-    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 257, 1003):
+    assert cf.MASS_BLOCK == 2048  # the sizes below straddle its multiples
+    for n in (0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 257, 1003, 2047, 2048, 2049, 4103):
         q, dq, ddq = rng.uniform(-7, 7, (3, n, 3)) * [[[1.0]], [[10.0]], [[100.0]]]
         if n > 2:
             dq[1] = 0.0  # sign(0) = 0 in both backends
@@ -171,8 +171,16 @@ def test_interleaved_kernels_on_ragged_batches_and_large_angles():
         B = dyn.mass_matrix(M, q)
         assert B.shape == (n, 3, 3)
         close(B, dyn.mass_matrix(M, q, backend="numpy"), 1e-14)
+        # the layout mass_matrix documents: a view of a (3, 3, n) block, each entry's n values contiguous
+        assert n == 0 or B.strides == (8, 24 * n, 8 * n)
         for k in range(min(n, 3)):
             close(B[k], ref.mass_matrix(P, q[k]))
+    # a batch of any shape gets its (3, 3, *batch) block seen as (*batch, 3, 3)
+    q = rng.uniform(-7, 7, (4, 5, 3))
+    B = dyn.mass_matrix(M, q)
+    assert B.shape == (4, 5, 3, 3)
+    close(B, dyn.mass_matrix(M, q, backend="numpy"), 1e-14)
+    close(B[2, 3], ref.mass_matrix(P, q[2, 3]))
     # the fast sincos keeps ~1 ulp up to MAX_ANGLE inside the kernels (it is not reassociated there)
     q, dq, ddq = rng.uniform(-1, 1, (3, 300, 3)) * [[[1e5]], [[10.0]], [[100.0]]]
     close(dyn.inverse_dynamics(M, q, dq, ddq), dyn.inverse_dynamics(M, q, dq, ddq, backend="numpy"), 1e-14)
@@ -374,6 +382,21 @@ def test_sincos_constants_and_accuracy():
         xs = x[::50]
     np.testing.assert_allclose(sc[:, 0], np.sin(xs), rtol=0, atol=4e-16)
     np.testing.assert_allclose(sc[:, 1], np.cos(xs), rtol=0, atol=4e-16)
+    # the minimax polynomials alone (exact arithmetic on the float64 coefficients) against mpmath's
+    # sin and cos on the reduced interval |r| ≤ π/4: 6.5e-18 (sin, relative) and 9.0e-19 (cos), below
+    # the 5.9e-17 and 1.1e-18 of the Taylor polynomials to r¹⁵ and r¹⁶ they replaced (the same loop
+    # on those coefficients) and well below one ulp (1.1e-16)
+    mp.mp.prec = 120
+    S = [mp.mpf(c) for c in (cf.S1, cf.S2, cf.S3, cf.S4, cf.S5, cf.S6)]
+    C = [mp.mpf(c) for c in (cf.C1, cf.C2, cf.C3, cf.C4, cf.C5, cf.C6)]
+    worst_s = worst_c = mp.mpf(0)
+    for r in mp.linspace(mp.mpf(1) / 1000, mp.pi / 4, 600):
+        u = r * r
+        ps = r + r * u * sum(c * u**j for j, c in enumerate(S))
+        pc = 1 - u / 2 + u * u * sum(c * u**j for j, c in enumerate(C))
+        worst_s = max(worst_s, abs(ps / mp.sin(r) - 1))
+        worst_c = max(worst_c, abs(pc - mp.cos(r)))
+    assert worst_s < 7e-18 and worst_c < 1e-18, (worst_s, worst_c)
 
 
 # ----------------------------------------------------------------- bad input

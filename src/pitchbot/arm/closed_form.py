@@ -339,21 +339,38 @@ TWO_OVER_PI = 0.6366197723675814
 MAX_ANGLE = 1.0e5
 
 
+# Minimax polynomials on |r| ≤ π/4, u = r²: sin r = r + r·u·(S1 + u·S2 + … + u⁵·S6) (degree
+# 13) and cos r = 1 − u/2 + u²·(C1 + u·C2 + … + u⁵·C6) (degree 14), fitted by
+# ``python tools/derive_dynamics.py --fit-sincos`` (mpmath, 200 bits: weighted least squares
+# on 200 Chebyshev nodes, Lawson-iterated towards equal ripple). Worst error of the
+# polynomials on the interval: 6.5e-18 relative (sin) and 9.0e-19 absolute (cos), where the
+# Taylor polynomials they replace (to r¹⁵ and r¹⁶) had 5.9e-17 and 1.1e-18, with one
+# multiply-add more each. Checked against mpmath in the tests.
+S1 = float.fromhex("-0x1.5555555555549p-3")
+S2 = float.fromhex("0x1.111111110f880p-7")
+S3 = float.fromhex("-0x1.a01a019c12697p-13")
+S4 = float.fromhex("0x1.71de35787348bp-19")
+S5 = float.fromhex("-0x1.ae5e66d435d65p-26")
+S6 = float.fromhex("0x1.5d932f2039111p-33")
+C1 = float.fromhex("0x1.555555555554cp-5")
+C2 = float.fromhex("-0x1.6c16c16c15184p-10")
+C3 = float.fromhex("0x1.a01a019cb26bcp-16")
+C4 = float.fromhex("-0x1.27e4f80a74562p-22")
+C5 = float.fromhex("0x1.1ee9ec467dbdcp-29")
+C6 = float.fromhex("-0x1.8faecea10b886p-37")
+
+
 def sincos(x):
     """(sin x, cos x) to about 1 ulp for |x| ≤ MAX_ANGLE, branch-free so loops vectorise.
 
-    Range reduction to r ∈ [−π/4, π/4], then Taylor polynomials (sin to r¹⁵, cos to
-    r¹⁶: the first omitted terms are below 5e-17 on that interval), then the quadrant.
+    Range reduction to r ∈ [−π/4, π/4], then the minimax polynomials S, C above, then the
+    quadrant.
     """
     k = math.floor(x * TWO_OVER_PI + 0.5)
     r = ((x - k * PIO2_A) - k * PIO2_B) - k * PIO2_C
     r2 = r * r
-    sp = r + r * r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (
-        1.0 / 362880.0 + r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0 + r2 * (
-            -1.0 / 1307674368000.0)))))))
-    cp = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 + r2 * (
-        -1.0 / 3628800.0 + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0 + r2 * (
-            1.0 / 20922789888000.0))))))))
+    sp = r + r * r2 * (S1 + r2 * (S2 + r2 * (S3 + r2 * (S4 + r2 * (S5 + r2 * S6)))))
+    cp = 1.0 + r2 * (-0.5 + r2 * (C1 + r2 * (C2 + r2 * (C3 + r2 * (C4 + r2 * (C5 + r2 * C6))))))
     quadrant = int(k) & 3
     s = cp if quadrant & 1 else sp
     c = sp if quadrant & 1 else cp
@@ -383,10 +400,10 @@ def ldl_solve(b11, b12, b13, b22, b23, b33, r1, r2, r3):
 
 
 BLOCK = 256  # states per block: the block's scratch arrays stay in L1 cache
-# states per block of mass_matrix_flat_kernel: at 1e5 states 32 was 15-25 % faster than 256
-# (measured under load; perhaps the out-of-order core then overlaps one block's stores with
-# the next block's arithmetic), and as fast on a batch that stays in cache
-FLAT_BLOCK = 32
+# states per block of mass_matrix_flat_kernel (147 kB of B, in L2 cache for its second pass):
+# at 1e5 states 90-118x crba's loop in four runs against 79-85x in three without blocks
+# (bench_dynamics.py --cpu-time, load average 5.6-7.4)
+MASS_BLOCK = 2048
 
 
 if HAVE_NUMBA:
@@ -623,59 +640,55 @@ if HAVE_NUMBA:
 
     @_jit
     def mass_matrix_flat_kernel(pn, q, out):
-        """B of N states, one design: q is the (N, 3) rows flattened to (3N,), out (N, 3, 3) to (9N,).
+        """B of N states, one design: q is the (N, 3) rows flattened to (3N,); out (9N,) is the
+        (3, 3, N) block of B's entries, entry (i, j) of state n at out[(3i + j)·N + n].
 
         pn: (N_LUMPED,) lumped parameters. Returns 1 if some |q2| or |q3| exceeds MAX_ANGLE.
 
-        As inverse_dynamics_flat_kernel, but nine outputs a state: stored with stride 9, LLVM
-        scatters them (measured 22 ns a state at 1e5, the blocked kernel 13), so each block of FLAT_BLOCK
-        states goes out in two stride-3 steps that it does with shuffles: the rows
-        (b11 b12 b13), (b12 b22 b23), (b13 b23 b33) of each state into three scratch rows, then
-        those into out. Unsigned indices: a signed one that numba cannot prove non-negative
-        gets a wraparound select, and LLVM then leaves the loop scalar. A non-finite q1 gives
-        NaN, as there.
+        Structure of arrays on the way out, so LLVM stores whole vectors without transposing
+        (pitchbot.arm.dynamics.mass_matrix returns the block as a (N, 3, 3) view). The (N, 3, 3)
+        rows written in C order cost more than the arithmetic: stored with stride 9, LLVM
+        scatters them (measured 22 ns a state at 1e5); in two stride-3 steps through a scratch
+        block, with shuffles (the kernel before this one), 10.1-10.7 ns against this kernel's
+        6.7-7.5, side by side in one process at 1e5 states (load average 3.5). The loop
+        stores the six entries of the upper triangle; a second pass copies the three below the
+        diagonal: nine output streams in one loop exceed LLVM's limit on run-time alias checks
+        (eight pointers), and it then leaves the loop scalar (measured 30 ns a state). Both
+        passes run per block of MASS_BLOCK states, so the second reads from cache; unsigned
+        indices, as a signed one that numba cannot prove non-negative gets a wraparound
+        select and LLVM then leaves the loop scalar (measured: 30 ns). q1 is read as in
+        inverse_dynamics_flat_kernel (a non-finite q1 gives NaN).
         """
         n_all = q.shape[0] // 3
         bad = 0
-        t = np.empty((3, 3 * FLAT_BLOCK))
-        r1 = t[0]
-        r2 = t[1]
-        r3 = t[2]
+        nu = _numba.uint64(n_all)
         one = _numba.uint64(1)
         two = _numba.uint64(2)
         three = _numba.uint64(3)
-        for n0 in range(0, n_all, FLAT_BLOCK):
-            m = _numba.uint64(min(FLAT_BLOCK, n_all - n0))
-            base = _numba.uint64(n0)
+        for b0 in range(0, n_all, MASS_BLOCK):
+            base = _numba.uint64(b0)
+            m = _numba.uint64(min(MASS_BLOCK, n_all - b0))
             for i in range(m):
-                n = three * (base + i)
-                x1 = q[n]
-                x2 = q[n + one]
-                x3 = q[n + two]
+                n = base + i
+                x1 = q[three * n]
+                x2 = q[three * n + one]
+                x3 = q[three * n + two]
                 bad |= (abs(x2) > MAX_ANGLE) | (abs(x3) > MAX_ANGLE)
                 s2, c2 = sincos(x2)
                 s3, c3 = sincos(x3)
                 b11, b12, b13, b22, b23, b33 = mass_matrix_terms_inline(pn, c2, s2, c3, s3)
                 z = 0.0 * x1
-                b12 += z
-                b13 += z
-                b23 += z
-                j = three * i
-                r1[j] = b11 + z
-                r1[j + one] = b12
-                r1[j + two] = b13
-                r2[j] = b12
-                r2[j + one] = b22 + z
-                r2[j + two] = b23
-                r3[j] = b13
-                r3[j + one] = b23
-                r3[j + two] = b33 + z
-            k0 = three * three * base
-            for j in range(three * m):
-                k = k0 + three * j
-                out[k] = r1[j]
-                out[k + one] = r2[j]
-                out[k + two] = r3[j]
+                out[n] = b11 + z
+                out[nu + n] = b12 + z
+                out[two * nu + n] = b13 + z
+                out[_numba.uint64(4) * nu + n] = b22 + z
+                out[_numba.uint64(5) * nu + n] = b23 + z
+                out[_numba.uint64(8) * nu + n] = b33 + z
+            for i in range(m):
+                n = base + i
+                out[three * nu + n] = out[nu + n]
+                out[_numba.uint64(6) * nu + n] = out[two * nu + n]
+                out[_numba.uint64(7) * nu + n] = out[_numba.uint64(5) * nu + n]
         return bad
 
 

@@ -27,31 +27,37 @@ design batches, once, by :class:`DynamicsModel` (the prepared model: Pinocchio's
 held by the caller, e.g. :meth:`pitchbot.arm.design.Arm.dynamics_model`). A state then costs one sincos of
 q2 and one of q3 (about 40 flops each), plus about 50 flops for B or 150 for τ. The loops over
 the batch are compiled with numba (``@njit(cache=True)``), use an in-house branch-free sincos
-(Cody–Waite reduction and Taylor polynomials) that vectorises, and allow reassociation of sums
+(Cody–Waite reduction and minimax polynomials) that vectorises, and allow reassociation of sums
 but not ``nnan``/``ninf``, so NaN still propagates.
 
 For one design (the common case) τ and B run *interleaved* kernels
 (``closed_form.inverse_dynamics_flat_kernel``, ``mass_matrix_flat_kernel``): the (N, 3) rows
 are read as flat arrays with a constant stride of 3, the generated expressions are inlined in
 numba's IR, and LLVM vectorises the whole per-state body across states (8 states to an
-AVX-512 register). The structure-of-arrays transposes happen in registers (shuffles), not in
-scratch blocks; B's nine outputs a state go out in two stride-3 steps through a block of 32
-states, because stored with stride 9 LLVM scatters them (slow). To make the three angles of a
+AVX-512 register). The structure-of-arrays transposes of the inputs happen in registers
+(shuffles), not in scratch blocks. B goes out as a structure of arrays, a (3, 3, N) block
+that :func:`mass_matrix` returns as a (N, 3, 3) view, because putting its nine entries a
+state into C order costs more than computing them (stored with stride 9 LLVM scatters them;
+in two stride-3 steps with shuffles, as this kernel did before, 10.1–10.7 ns a state against
+6.7–7.5 ns for the block, side by side in one process at 10⁵ states, load average 3.5). A
+caller that needs C order pays for it with ``np.ascontiguousarray``. To make the three angles of a
 state one load group (shuffles, not gathers) the kernels read q1 too, which the dynamics do
 not depend on: it enters as 0·q1, so a non-finite q1 gives NaN (the other paths ignore q1).
 One design per state takes the blocked kernels (blocks of 256 states, sincos of a block
 first, then the closed form per state, not vectorised across states).
 
 Measured with ``python benchmarks/bench_dynamics.py --cpu-time`` on the 2-core development
-machine (shared, load average 2.3–2.8), one thread, per state at batch 10⁵, against
-Pinocchio 4.1's ``rnea``/``crba`` called per state from Python in the same rounds (1.1–1.8 µs
-and 0.8–1.2 µs under that load), three runs: inverse dynamics 11–14 ns (96–130×), mass
-matrix 10–15 ns (71–81×). What bounds them, in the same runs: streaming the same bytes in
-and out with no arithmetic takes 4–5 ns a state for either, and the kernels on a batch that
-stays in cache take 10–12 ns, so both are compute-bound (about 250 flops a state for τ, 140
-for B, with the shuffles on top); about half of B's time is its two sincos. The blocked
-kernels that ``main`` used, run alternately with these: 34–38 ns (τ, 33–37×) and 24–31 ns
-(B, 25–47×). The same closed form in plain numpy takes about 440 ns and 190 ns.
+machine (shared, load average 5.6–6.3), one thread, per state at batch 10⁵, against
+Pinocchio 4.1's ``rnea``/``crba`` called per state from Python in the same rounds (1.4–2.2 µs
+and 0.8–1.4 µs under that load), four runs: inverse dynamics 11–13 ns (122–176×), mass
+matrix 8.6–12 ns (91–118×). What bounds them, in the same runs: streaming the same bytes in
+and out with no arithmetic takes 5.3–8.0 ns a state (τ) and 4.5–7.9 ns (B), and the kernels
+on a batch that stays in cache take 9.8–11.0 ns (τ, compute-bound: about 250 flops a state)
+and 5.9–6.8 ns (B, 136–208× in cache). At 10⁵ states B is bound by memory, not arithmetic:
+it takes 1.3–2.0× its memory floor and 1.5–1.8× its time in cache. B with
+``np.ascontiguousarray`` (C order) takes 56–76 ns. The blocked kernels that ``main`` used
+before the interleaved ones: 34–38 ns (τ, 33–37×) and 24–31 ns (B, 25–47×) in an earlier
+session. The same closed form in plain numpy takes 510–620 ns (τ) and 210–290 ns (B).
 
 The batch loops stay serial. Spreading the blocks over both cores with ``numba.prange``
 (``bench_dynamics.py --prange``) gave the same numbers and, at 10⁴ states with the shared
@@ -395,7 +401,10 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
     Returns
     -------
     B : ndarray, shape (..., 3, 3)
-        Symmetric positive-definite inertia matrix [kg·m²].
+        Symmetric positive-definite inertia matrix [kg·m²]. A batch on one design with numba
+        comes as a view of a (3, 3, ...) block, each entry's values contiguous (what the
+        fastest kernel writes, see the module docstring), not in C order; the other paths
+        return C order. ``np.ascontiguousarray(B)`` gives C order where a caller needs it.
     """
     prep = model if type(model) is _DM else prepare(model)
     if prep.single and type(q) is _ND and q.ndim == 1 and backend == "auto":
@@ -412,12 +421,13 @@ def mass_matrix(model: Model, q: ArrayLike, *, backend: Backend = "auto") -> Flo
     batch, (qf,) = _setup(prep, (q,))
     pf = _flat(prep.lumped, prep.batch_shape, batch, cf.N_LUMPED)
     if _use_numba(backend):
-        out = np.empty((qf.shape[0], 3, 3))
-        if pf.shape[0] == 1:  # one design: the interleaved kernel, as in inverse_dynamics
-            if cf.mass_matrix_flat_kernel(pf[0], qf.reshape(-1), out.reshape(-1)):
+        if pf.shape[0] == 1:  # one design: the interleaved kernel, into a (3, 3, *batch) block
+            block = np.empty((3, 3) + batch)
+            if cf.mass_matrix_flat_kernel(pf[0], qf.reshape(-1), block.reshape(-1)):
                 _check_angles(float(np.abs(qf[:, 1:]).max()))
-        else:
-            _check_angles(cf.mass_matrix_kernel(pf, qf, out))
+            return np.moveaxis(block, (0, 1), (-2, -1))
+        out = np.empty((qf.shape[0], 3, 3))
+        _check_angles(cf.mass_matrix_kernel(pf, qf, out))
     else:
         out = _stack(cf.mass_matrix_terms(pf.T, *_trig(qf)), qf.shape[0])[:, _UPPER]
     return out.reshape(batch + (3, 3))
