@@ -212,3 +212,55 @@ def test_compiled_one_pitch_rhs_is_the_numpy_one(monkeypatch):
     # a model the compiled path does not implement keeps the NumPy right-hand side
     lab = Ball(Ball.default().mass, Ball.default().circumference, LabAero(), name="lab")
     assert fk.nathan_rhs_compiled(w[0], flight_params(lab, env)) is None
+
+
+@pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="the compiled one-pitch RK4 needs numba")
+def test_compiled_rk4_flight_is_dop853():
+    # fly(method="rk4") (compiled fixed-step RK4, quintic Hermite dense output, events as roots of it) against the
+    # reference DOP853 at rtol 1e-12 (an independent integrator): stated tolerance 1e-6 in at every event and along
+    # the dense output (measured ~1e-10 in at the 2 ms default), incl. wind and spin decay
+    ball = Ball(Ball.default().mass, Ball.default().circumference, NathanAero(cd0=0.33, tau_spin=3.0), name="decay")
+    cases = [(Ball.default(), Environment.standard()), (ball, Environment(wind=(2.0, -3.0, 0.5), name="windy"))]
+    p0, v0, w = _pitches(8, seed=5)
+    for i in range(8):
+        b, env = cases[i % 2]
+        ref = fly(p0[i], v0[i], w[i], ball=b, env=env, rtol=1e-12, atol=1e-13)
+        f = fly(p0[i], v0[i], w[i], ball=b, env=env, method="rk4")
+        for name in ("front", "mid", "rear", "ground"):
+            a, r = getattr(f, name), getattr(ref, name)
+            np.testing.assert_allclose(a.position, r.position, atol=1e-6 * IN)
+            np.testing.assert_allclose(a.velocity, r.velocity, atol=1e-6)
+            assert a.t == pytest.approx(r.t, abs=1e-10)
+        assert f.front.position[1] == pytest.approx(PLATE_FRONT_Y, abs=1e-12)  # on its plane
+        assert f.ground.position[2] == pytest.approx(b.radius, abs=1e-12)
+        assert f.t_end == pytest.approx(ref.t_end, abs=1e-10)
+        ts = np.linspace(0.0, f.t_end, 101)
+        np.testing.assert_allclose(f.state(ts), ref.state(ts), atol=1e-6 * IN)
+        np.testing.assert_allclose(f.at_y(1.0).position, ref.at_y(1.0).position, atol=1e-6 * IN)
+        s, sr = f.summary(), ref.summary()
+        for col in ("plate_x", "plate_z", "pfx_x", "pfx_z", "release_speed", "vx0", "vy0", "az"):
+            assert s[col] == pytest.approx(sr[col], rel=1e-9, abs=1e-9), col
+    # a coarse step is still held (5 ms: stated 1e-5 in)
+    f = fly(p0[0], v0[0], w[0], method="rk4", dt=5e-3)
+    ref = fly(p0[0], v0[0], w[0], rtol=1e-12, atol=1e-13)
+    assert abs(f.plate_x - ref.plate_x) < 1e-5 * IN and abs(f.plate_z - ref.plate_z) < 1e-5 * IN
+
+
+@pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="the compiled one-pitch RK4 needs numba")
+def test_compiled_rk4_flight_errors_and_fallback():
+    # the same FlightError messages as DOP853's; a model it does not implement: "rk4" refuses, "auto" is DOP853
+    for method in ("dop853", "rk4"):
+        with pytest.raises(FlightError, match="hits the ground"):
+            fly(P0, [0.0, -30 * MPH, -5.0], [0, 0, 0], method=method)
+        with pytest.raises(FlightError, match="stops moving toward the plate"):
+            fly(P0, [0.0, -20.0, 5.0], [0, 0, 0], env=Environment(wind=(0.0, 60.0, 0.0), name="gale"), method=method)
+    lab = Ball(Ball.default().mass, Ball.default().circumference, LabAero(), name="lab")
+    with pytest.raises(FlightError, match="NathanAero"):
+        fly(P0, [0.8, -90 * MPH, 0.3], [-2200 * RPM, 0, 0], ball=lab, method="rk4")
+    a = fly(P0, [0.8, -90 * MPH, 0.3], [-2200 * RPM, 0, 0], ball=lab, method="auto")
+    d = fly(P0, [0.8, -90 * MPH, 0.3], [-2200 * RPM, 0, 0], ball=lab)
+    assert a.plate_x == d.plate_x and a.plate_z == d.plate_z  # the same DOP853
+    with pytest.raises(FlightError, match="method"):
+        fly(P0, [0.8, -90 * MPH, 0.3], [0, 0, 0], method="euler")
+    with pytest.raises(FlightError, match="dt"):
+        fly(P0, [0.8, -90 * MPH, 0.3], [0, 0, 0], method="rk4", dt=0.05)

@@ -313,3 +313,19 @@ def test_voltage_floor_is_below_the_voltage_limit_at_every_speed(fraction):
         if fraction == 1.0:  # on the design's bus a useful bound, not just a safe one: typically within 2 %
             lim = sim.voltage_limit_torque(rows, w, np.ones(w.size))
             assert np.count_nonzero(bound) > 1000 and np.median(bound[bound > 0] / lim[bound > 0]) > 0.98
+
+
+def test_voltage_floor_memo_returns_what_it_computes():
+    # voltage_floor keeps its table per input: a repeated call equals the first (identity), a caller's change to
+    # the returned array does not reach the next call, and another bus gives its own table (no stale entry)
+    volt, low = _low_bus(1.0), _low_bus(0.1)
+    w_max = np.array([m.speed_max for m in ARM.motors])
+    first = sim.voltage_floor(volt, w_max)
+    kept = first.copy()
+    first[:, 8:] = -1.0
+    again = sim.voltage_floor(volt, w_max)
+    np.testing.assert_array_equal(again, kept)
+    other = sim.voltage_floor(low, w_max)
+    np.testing.assert_array_equal(other[:, :7], low)
+    assert not np.array_equal(other, again)
+    np.testing.assert_array_equal(sim.voltage_floor(volt.copy(), w_max.copy()), again)

@@ -254,3 +254,16 @@ def test_per_plan_computes_once_and_skips_unhashable_keys():
     p = _plan()
     assert th.per_plan(p, ("test-key", 1), make) == th.per_plan(p, ("test-key", 1), make) == 1
     assert th.per_plan(p, ("test-key", [1]), make) == 2 and th.per_plan(p, ("test-key", [1]), make) == 3
+
+
+def test_the_throws_flight_is_the_reference_dop853_flight():
+    # throw() flies the ball on the compiled RK4 (fly(method="auto")); the reference is DOP853 (fly's default, an
+    # independent integrator) from the same release state: stated tolerance 1e-6 in at the plate (test_flight.py)
+    from pitchbot.ball.flight import fly
+
+    r = _default_throw()
+    rel = r.release
+    ref = fly(rel.position, rel.velocity, rel.spin, ball=r.ball, env=r.env)
+    assert abs(r.flight.plate_x - ref.plate_x) < 1e-6 * IN and abs(r.flight.plate_z - ref.plate_z) < 1e-6 * IN
+    assert r.flight.flight_time == pytest.approx(ref.flight_time, abs=1e-9)
+    assert r.flight.t_end == pytest.approx(ref.t_end, abs=1e-9)

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pitchbot.ball import flight_kernels as core
-from pitchbot.ball.aero import stack_models
+from pitchbot.ball.aero import NathanAero, stack_models
 from pitchbot.ball.ball import Ball
 from pitchbot.ball.environment import Environment
 from pitchbot.field.geometry import PLATE_FRONT_Y, PLATE_MID_Y, PLATE_REAR_Y
@@ -202,7 +202,7 @@ class Flight:
 
 def fly(p0: ArrayLike, v0: ArrayLike, spin: ArrayLike, *, ball: Ball | None = None,
         env: Environment | None = None, rtol: float = 1e-10, atol: float = 1e-11,
-        t_max: float = 10.0) -> Flight:
+        t_max: float = 10.0, method: Literal["dop853", "rk4", "auto"] = "dop853", dt: float = 2e-3) -> Flight:
     """Fly one pitch from release to the ground.
 
     Parameters
@@ -222,6 +222,15 @@ def fly(p0: ArrayLike, v0: ArrayLike, spin: ArrayLike, *, ball: Ball | None = No
         DOP853 tolerances; the defaults put the plate location within ~1e-7 in of rtol 1e-13.
     t_max : float
         Give up after this flight time [s].
+    method : {"dop853", "rk4", "auto"}
+        "dop853" (default): SciPy's DOP853, the reference (:func:`pitchbot.ball.flight_kernels.integrate`).
+        "rk4": compiled fixed-step RK4 with a quintic Hermite dense output
+        (:func:`pitchbot.ball.flight_kernels.integrate_rk4`; Nathan's model and Numba only), about 30×
+        faster; at the default ``dt`` within 1e-6 in of DOP853 at the plate (tests/test_flight.py).
+        "auto": "rk4" when it can run (Numba installed, the ball's model exactly
+        :class:`~pitchbot.ball.aero.NathanAero`), else "dop853".
+    dt : float
+        The "rk4" step [s], in (0, 0.01].
 
     Returns
     -------
@@ -248,7 +257,18 @@ def fly(p0: ArrayLike, v0: ArrayLike, spin: ArrayLike, *, ball: Ball | None = No
     p0, v0, spin = _vec3("p0", p0), _vec3("v0", v0), _vec3("spin", spin)
     _check_release(p0, v0, ball.radius)
     prm = flight_params(ball, env)
-    res = core.integrate(p0, v0, spin, prm, planes=PLANES, rtol=rtol, atol=atol, t_max=t_max)
+    if method not in ("dop853", "rk4", "auto"):
+        raise FlightError(f"method must be 'dop853', 'rk4' or 'auto', got {method!r}")
+    compiled = type(prm.model) is NathanAero and core.numba_available()
+    if method == "rk4" and not compiled:
+        raise FlightError("method='rk4' needs Numba and a ball with NathanAero exactly; use method='dop853' or 'auto'")
+    res: Any
+    if method == "dop853" or not compiled:
+        res = core.integrate(p0, v0, spin, prm, planes=PLANES, rtol=rtol, atol=atol, t_max=t_max)
+    else:
+        if not (0.0 < dt <= 0.01):
+            raise FlightError(f"dt must be in (0, 0.01] s for the rk4 flight, got {dt!r}")
+        res = core.integrate_rk4(p0, v0, spin, prm, planes=PLANES, dt=dt, t_max=t_max)
     if res.status == -1:
         raise FlightError(f"integration failed: {res.message}")
 

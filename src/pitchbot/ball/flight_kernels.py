@@ -23,6 +23,12 @@ Two paths, held against each other in the tests:
   For :class:`~pitchbot.ball.aero.NathanAero` the same scheme also exists compiled with
   Numba (parallel over the batch, :func:`rk4_batch_nathan_compiled`), used automatically
   when Numba is installed; it agrees with the NumPy path to rounding.
+- :func:`integrate_rk4` — one pitch, the same RK4 step compiled (Numba, one thread) at a fine fixed
+  step (default 1 ms), with a dense output: the quintic Hermite interpolant of the position through
+  p, v and a at both ends of each step, its derivative for the velocity (:class:`HermiteSolution`);
+  the events are roots of that interpolant. The fast stand-in for :func:`integrate` where many
+  single pitches are flown (:func:`pitchbot.throwing.throw.throw`); tests/test_flight.py holds it
+  against DOP853.
 """
 
 from __future__ import annotations
@@ -41,9 +47,12 @@ __all__ = [
     "STATUS_OK",
     "STATUS_TIMEOUT",
     "BatchCrossings",
+    "DenseFlight",
     "FlightParams",
+    "HermiteSolution",
     "acceleration",
     "integrate",
+    "integrate_rk4",
     "nathan_rhs_compiled",
     "rk4_batch",
 ]
@@ -391,7 +400,117 @@ def _nathan_rhs_py(t, s, w, c):  # pragma: no cover - compiled by numba
     return out
 
 
+def _nathan_dense_py(p0, v0, w, c, dt, t_max, out):  # pragma: no cover - compiled by numba
+    # one pitch by the batch kernel's RK4 step (its _nathan_acc, bound by _compiled_kernel()), every step's
+    # t, p, v, a written to a row of out (rows ≥ ⌈t_max/dt⌉ + 1, 10 columns) until the ball reaches the
+    # ground (z ≤ r), turns away (vy ≥ 0) or t_max; returns the number of rows written
+    x, y, z = p0[0], p0[1], p0[2]
+    vx, vy, vz = v0[0], v0[1], v0[2]
+    wx, wy, wz = w[0], w[1], w[2]
+    t = 0.0
+    ax, ay, az = _nathan_acc(vx, vy, vz, wx, wy, wz, t, c)
+    out[0, 0], out[0, 1], out[0, 2], out[0, 3], out[0, 4] = t, x, y, z, vx
+    out[0, 5], out[0, 6], out[0, 7], out[0, 8], out[0, 9] = vy, vz, ax, ay, az
+    m = 1
+    while t < t_max and m < out.shape[0]:
+        h = min(dt, t_max - t)
+        k2x, k2y, k2z = vx + 0.5 * h * ax, vy + 0.5 * h * ay, vz + 0.5 * h * az
+        b2x, b2y, b2z = _nathan_acc(k2x, k2y, k2z, wx, wy, wz, t + 0.5 * h, c)
+        k3x, k3y, k3z = vx + 0.5 * h * b2x, vy + 0.5 * h * b2y, vz + 0.5 * h * b2z
+        b3x, b3y, b3z = _nathan_acc(k3x, k3y, k3z, wx, wy, wz, t + 0.5 * h, c)
+        k4x, k4y, k4z = vx + h * b3x, vy + h * b3y, vz + h * b3z
+        b4x, b4y, b4z = _nathan_acc(k4x, k4y, k4z, wx, wy, wz, t + h, c)
+        x = x + (h / 6.0) * (vx + 2 * k2x + 2 * k3x + k4x)
+        y = y + (h / 6.0) * (vy + 2 * k2y + 2 * k3y + k4y)
+        z = z + (h / 6.0) * (vz + 2 * k2z + 2 * k3z + k4z)
+        vx = vx + (h / 6.0) * (ax + 2 * b2x + 2 * b3x + b4x)
+        vy = vy + (h / 6.0) * (ay + 2 * b2y + 2 * b3y + b4y)
+        vz = vz + (h / 6.0) * (az + 2 * b2z + 2 * b3z + b4z)
+        t = t + h
+        ax, ay, az = _nathan_acc(vx, vy, vz, wx, wy, wz, t, c)
+        out[m, 0], out[m, 1], out[m, 2], out[m, 3], out[m, 4] = t, x, y, z, vx
+        out[m, 5], out[m, 6], out[m, 7], out[m, 8], out[m, 9] = vy, vz, ax, ay, az
+        m += 1
+        if z <= c[1] or vy >= 0.0:
+            break
+    return m
+
+
+def _dense_at_py(rows, ts, out):  # pragma: no cover - compiled by numba
+    # the dense state (6,) at each time of ts into out (len(ts), 6): the quintic Hermite of the position through
+    # p, v, a at both ends of the step holding t (the first or last step outside the rows' span), its derivative
+    m = rows.shape[0]
+    for i in range(ts.shape[0]):
+        t = ts[i]
+        k = np.searchsorted(rows[:, 0], t, side="right") - 1
+        k = min(max(k, 0), m - 2)
+        h = rows[k + 1, 0] - rows[k, 0]
+        th = (t - rows[k, 0]) / h
+        t2 = th * th
+        t3, t4, t5 = t2 * th, t2 * t2, t2 * t2 * th
+        w0, w1 = 1 - 10 * t3 + 15 * t4 - 6 * t5, th - 6 * t3 + 8 * t4 - 3 * t5
+        w2, w3 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5, 0.5 * t3 - t4 + 0.5 * t5
+        w4, w5 = -4 * t3 + 7 * t4 - 3 * t5, 10 * t3 - 15 * t4 + 6 * t5
+        d0, d1 = -30 * t2 + 60 * t3 - 30 * t4, 1 - 18 * t2 + 32 * t3 - 15 * t4
+        d2, d3 = th - 4.5 * t2 + 6 * t3 - 2.5 * t4, 1.5 * t2 - 4 * t3 + 2.5 * t4
+        d4, d5 = -12 * t2 + 28 * t3 - 15 * t4, 30 * t2 - 60 * t3 + 30 * t4
+        for j in range(3):
+            p0, v0, a0 = rows[k, 1 + j], h * rows[k, 4 + j], h * h * rows[k, 7 + j]
+            p1, v1, a1 = rows[k + 1, 1 + j], h * rows[k + 1, 4 + j], h * h * rows[k + 1, 7 + j]
+            out[i, j] = w0 * p0 + w1 * v0 + w2 * a0 + w3 * a1 + w4 * v1 + w5 * p1
+            out[i, 3 + j] = (d0 * p0 + d1 * v0 + d2 * a0 + d3 * a1 + d4 * v1 + d5 * p1) / h
+
+
+def _step_root_py(rows, k, comp, target):  # pragma: no cover - compiled by numba
+    # the time inside step k where component comp (0–2 position, 3–5 velocity) of the dense state equals
+    # target: Newton's method in θ on the step's interpolant, kept inside its bracket by bisection
+    h = rows[k + 1, 0] - rows[k, 0]
+    j = comp % 3
+    c0, c1, c2 = rows[k, 1 + j], h * rows[k, 4 + j], h * h * rows[k, 7 + j]
+    c3, c4, c5 = h * h * rows[k + 1, 7 + j], h * rows[k + 1, 4 + j], rows[k + 1, 1 + j]
+    scale = 1.0 if comp < 3 else 1.0 / h
+    lo, hi = 0.0, 1.0
+    g_lo = (rows[k, 1 + comp] if comp < 3 else rows[k, 4 + j]) - target
+    g_hi = (rows[k + 1, 1 + comp] if comp < 3 else rows[k + 1, 4 + j]) - target
+    th = g_lo / (g_lo - g_hi) if g_lo != g_hi else 0.5
+    for _ in range(60):
+        t2 = th * th
+        t3, t4, t5 = t2 * th, t2 * t2, t2 * t2 * th
+        if comp < 3:  # the position and its θ-derivative
+            f = ((1 - 10 * t3 + 15 * t4 - 6 * t5) * c0 + (th - 6 * t3 + 8 * t4 - 3 * t5) * c1
+                 + (0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5) * c2 + (0.5 * t3 - t4 + 0.5 * t5) * c3
+                 + (-4 * t3 + 7 * t4 - 3 * t5) * c4 + (10 * t3 - 15 * t4 + 6 * t5) * c5)
+            df = ((-30 * t2 + 60 * t3 - 30 * t4) * c0 + (1 - 18 * t2 + 32 * t3 - 15 * t4) * c1
+                  + (th - 4.5 * t2 + 6 * t3 - 2.5 * t4) * c2 + (1.5 * t2 - 4 * t3 + 2.5 * t4) * c3
+                  + (-12 * t2 + 28 * t3 - 15 * t4) * c4 + (30 * t2 - 60 * t3 + 30 * t4) * c5)
+        else:  # the velocity (the position's derivative) and its θ-derivative
+            f = ((-30 * t2 + 60 * t3 - 30 * t4) * c0 + (1 - 18 * t2 + 32 * t3 - 15 * t4) * c1
+                 + (th - 4.5 * t2 + 6 * t3 - 2.5 * t4) * c2 + (1.5 * t2 - 4 * t3 + 2.5 * t4) * c3
+                 + (-12 * t2 + 28 * t3 - 15 * t4) * c4 + (30 * t2 - 60 * t3 + 30 * t4) * c5)
+            df = ((-60 * th + 180 * t2 - 120 * t3) * c0 + (-36 * th + 96 * t2 - 60 * t3) * c1
+                  + (1 - 9 * th + 18 * t2 - 10 * t3) * c2 + (3 * th - 12 * t2 + 10 * t3) * c3
+                  + (-24 * th + 84 * t2 - 60 * t3) * c4 + (60 * th - 180 * t2 + 120 * t3) * c5)
+        g = f * scale - target
+        if g == 0.0:
+            break
+        if (g < 0.0) == (g_lo < 0.0):
+            lo, g_lo = th, g
+        else:
+            hi = th
+        new = th - g / (df * scale) if df != 0.0 else 0.5 * (lo + hi)
+        if not (lo < new < hi):
+            new = 0.5 * (lo + hi)
+        done = abs(new - th) <= 1e-15
+        th = new
+        if done:
+            break
+    return rows[k, 0] + th * h
+
+
 _RHS: Any = None  # the compiled one-pitch right-hand side, built with _KERNEL
+_DENSE: Any = None  # the compiled one-pitch dense RK4 (_nathan_dense_py), built with _KERNEL
+_DENSE_AT: Any = None  # its compiled dense evaluation and step root (_dense_at_py, _step_root_py)
+_STEP_ROOT: Any = None
 _KERNEL: Any = None  # the compiled batch kernel, built on first use (importing numba costs ~0.15 s)
 # the compiled helpers the kernel calls by global name, bound by _compiled_kernel()
 _nathan_acc: Any = None
@@ -409,7 +528,7 @@ def numba_available() -> bool:
 
 def _compiled_kernel() -> Any:
     """Compile (once; cached on disk by Numba) the Nathan-model batch kernel."""
-    global _KERNEL, _RHS, _nathan_acc, _hroot, _h, _prange
+    global _KERNEL, _RHS, _DENSE, _DENSE_AT, _STEP_ROOT, _nathan_acc, _hroot, _h, _prange
     if _KERNEL is None:
         import numba
 
@@ -418,6 +537,9 @@ def _compiled_kernel() -> Any:
         _h = numba.njit(cache=True)(_h_py)
         _prange = numba.prange
         _RHS = numba.njit(cache=True)(_nathan_rhs_py)
+        _DENSE = numba.njit(cache=True)(_nathan_dense_py)
+        _DENSE_AT = numba.njit(cache=True)(_dense_at_py)
+        _STEP_ROOT = numba.njit(cache=True)(_step_root_py)
         _KERNEL = numba.njit(cache=True, parallel=True)(_nathan_batch_py)
     return _KERNEL
 
@@ -471,3 +593,128 @@ def rk4_batch_nathan_compiled(p0: Array, v0: Array, omega: Array, prm: FlightPar
                     col(m.cl_b), col(m.cl_c), col(m.tau_spin), wind, float(prm.g),
                     np.asarray(planes, dtype=float), float(dt), float(t_max), out_t, out_p, out_v, status)
     return BatchCrossings(out_t, out_p, out_v, status)
+
+
+# --------------------------------------------------------------------------------------------
+# One pitch by compiled fixed-step RK4 with a dense output (integrate_rk4), held against DOP853
+# (integrate) in tests/test_flight.py.
+class HermiteSolution:
+    """The dense output of :func:`integrate_rk4`: called like SciPy's ``OdeSolution``, ``sol(t)`` is the
+    state (6,) at a scalar time or (6, ...) at an array of them.
+
+    Inside step [t_k, t_k + h] the position is the quintic Hermite interpolant through p, v, a at both
+    ends (error O(h⁶) on exact end values), the velocity its time derivative (O(h⁵)).
+
+    Parameters
+    ----------
+    rows : ndarray, shape (M, 10)
+        Per step end t [s], p [m], v [m/s], a [m/s²], in increasing t (M ≥ 2).
+    """
+
+    def __init__(self, rows: Array) -> None:
+        self.rows = rows
+
+    def __call__(self, t: ArrayLike) -> Array:
+        ta = np.asarray(t, dtype=float)
+        out = np.empty((ta.size, 6))
+        _compiled_kernel()
+        _DENSE_AT(self.rows, ta.reshape(-1), out)
+        return out.T.reshape((6, *ta.shape))
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays
+class DenseFlight:
+    """Result of :func:`integrate_rk4`, with the fields of SciPy's ``OdeResult`` that :func:`pitchbot.ball.flight.fly` reads.
+
+    Attributes
+    ----------
+    t : ndarray, shape (M,)
+        Step ends [s], the last one the terminal event's time.
+    sol : HermiteSolution
+    t_events : list of ndarray
+        Per event (the planes, then the ground and the reversal, as :func:`integrate`) its time [s] (0 or 1 of them).
+    y_events : list of ndarray
+        The state (k, 6) at those times.
+    status : int
+        1 a terminal event ended the flight, 0 it reached ``t_max``.
+    message : str
+    """
+
+    t: Array
+    sol: HermiteSolution
+    t_events: list[Array]
+    y_events: list[Array]
+    status: int
+    message: str
+
+
+def integrate_rk4(p0: ArrayLike, v0: ArrayLike, omega: ArrayLike, prm: FlightParams, *,
+                  planes: tuple[float, ...], dt: float = 2e-3, t_max: float = 10.0) -> DenseFlight:
+    """:func:`integrate` by compiled fixed-step RK4 (Nathan's model, Numba): the same events, a dense output.
+
+    Parameters
+    ----------
+    p0, v0, omega : array_like, shape (3,)
+        Release position [m], velocity [m/s], spin [rad/s].
+    prm : FlightParams
+        Scalar parameters; ``prm.model`` exactly :class:`~pitchbot.ball.aero.NathanAero`.
+    planes : tuple of float
+        y values [m] whose crossings (moving toward −y) are events 0..P−1; then the ground z = r and the
+        reversal vy = 0, both terminal.
+    dt : float
+        Step [s]. At the default 2 ms the plate location is within 1e-6 in of DOP853 at rtol 1e-12
+        (tests/test_flight.py).
+    t_max : float
+        [s].
+
+    Returns
+    -------
+    DenseFlight
+
+    Raises
+    ------
+    RuntimeError
+        Numba is not installed.
+    TypeError
+        The model is not Nathan's.
+    """
+    if not numba_available():
+        raise RuntimeError("numba is not installed; use integrate() (DOP853)")
+    from pitchbot.ball.aero import NathanAero
+
+    if type(prm.model) is not NathanAero:
+        raise TypeError("the compiled one-pitch path implements NathanAero only; use integrate() (DOP853)")
+    m = prm.model
+    wind = np.broadcast_to(np.asarray(prm.wind, dtype=float), (3,))
+    c = (float(prm.k), float(prm.radius), float(m.cd0), float(m.cd_spin), float(m.cl_a), float(m.cl_b),
+         float(m.cl_c), float(m.tau_spin), float(wind[0]), float(wind[1]), float(wind[2]), float(prm.g))
+    _compiled_kernel()
+    out = np.empty((int(np.ceil(t_max / dt)) + 2, 10))
+    n_rows = _DENSE(np.asarray(p0, dtype=float), np.asarray(v0, dtype=float), np.asarray(omega, dtype=float), c,
+                    float(dt), float(t_max), out)
+    rows = out[:n_rows].copy()
+    sol = HermiteSolution(rows)
+    last = n_rows - 2  # the last step
+    t_end, status, message = float(rows[-1, 0]), 0, "the end of the time span was reached"
+    # the terminal events inside the last step (the kernel stops on the first step ending past one); the earlier wins
+    ends = []
+    if rows[-1, 3] <= prm.radius:
+        ends.append((_STEP_ROOT(rows, last, 2, float(prm.radius)), len(planes)))
+    if rows[-1, 5] >= 0.0:
+        ends.append((_STEP_ROOT(rows, last, 4, 0.0), len(planes) + 1))
+    t_ev: list[Array] = [np.empty(0) for _ in range(len(planes) + 2)]
+    if ends:
+        t_end, which = min(ends)
+        t_ev[which] = np.array([t_end])
+        status, message = 1, "a termination event occurred"
+    y = rows[:, 2]
+    for i, plane in enumerate(planes):  # y falls while vy < 0: the first step ending at or below the plane
+        k = int(np.argmax(y[1:] <= plane))
+        if y[k + 1] <= plane < y[k]:
+            tc = float(_STEP_ROOT(rows, k, 1, float(plane)))
+            if tc <= t_end:
+                t_ev[i] = np.array([tc])
+    y_ev = [sol(te).T if len(te) else np.empty((0, 6)) for te in t_ev]
+    t_steps = rows[:, 0].copy()
+    t_steps[-1] = t_end  # the flight ends at its terminal event, inside the last step
+    return DenseFlight(t=t_steps, sol=sol, t_events=t_ev, y_events=y_ev, status=status, message=message)

@@ -225,9 +225,29 @@ def voltage_floor(voltage: FloatArray, speed_max: FloatArray) -> FloatArray:
     is below 1e-3 of the stall limit (near the no-load speed, where the root cancels) has bound 0.
     A joint without drive data (∞ voltage) or with a falling saturation curve has bound 0 (its rows
     are handled as before). The result is bit for bit that of the full formula.
+
+    It depends on nothing but its two inputs and costs about 0.14 ms, which every closed-loop run
+    paid: it is kept per input (their bytes the key, :data:`VOLTAGE_FLOOR_MEMO` entries at most) and a
+    fresh copy returned.
     """
-    v = np.asarray(voltage, dtype=float)
-    w_top = np.asarray(speed_max, dtype=float)
+    v = np.ascontiguousarray(voltage, dtype=float)
+    w_top = np.ascontiguousarray(speed_max, dtype=float)
+    key = (VOLTAGE_FLOOR_CELLS, v.shape, v.tobytes(), w_top.shape, w_top.tobytes())
+    hit = _FLOOR_MEMO.get(key)
+    if hit is None:
+        if len(_FLOOR_MEMO) >= VOLTAGE_FLOOR_MEMO:
+            _FLOOR_MEMO.clear()
+        hit = _FLOOR_MEMO[key] = _voltage_floor(v, w_top)
+    return hit.copy()
+
+
+#: Inputs :func:`voltage_floor` keeps its result for (one per drive: a few in any run).
+VOLTAGE_FLOOR_MEMO = 64
+_FLOOR_MEMO: dict[tuple[object, ...], FloatArray] = {}
+
+
+def _voltage_floor(v: FloatArray, w_top: FloatArray) -> FloatArray:
+    """:func:`voltage_floor`'s table, computed."""
     cells = VOLTAGE_FLOOR_CELLS
     top = w_top[:, None] * np.arange(1, cells + 1) / cells * (1.0 + 1e-9)
     floor = np.zeros((3, cells))

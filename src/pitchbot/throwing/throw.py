@@ -704,7 +704,7 @@ def throw(plan: Plan, *, controller: ControllerConfig | None = None, sensors: Se
                                    su.ball.radius)
     p, v, w = _ball_state(su.plant_arm, plan, q_rel, dq_rel)
     v_ball = v + arm.vector_to_statcast(dvec)
-    flight = fly(p, v_ball, w, ball=su.ball, env=su.env)
+    flight = fly(p, v_ball, w, ball=su.ball, env=su.env, method="auto")  # compiled RK4, DOP853 to 1e-6 in
     assert s.dq_motor_release is not None
     elastic = v - arm.vector_to_statcast(arm.tip_velocity(q_rel, s.dq_motor_release[0]))
     sep = Separation(t=t_sep, t_fire=t_cmd, tip_velocity=v, force_needed=float(f), force_holding=rp.mechanism.holding_force,
