@@ -267,3 +267,26 @@ def test_the_throws_flight_is_the_reference_dop853_flight():
     assert abs(r.flight.plate_x - ref.plate_x) < 1e-6 * IN and abs(r.flight.plate_z - ref.plate_z) < 1e-6 * IN
     assert r.flight.flight_time == pytest.approx(ref.flight_time, abs=1e-9)
     assert r.flight.t_end == pytest.approx(ref.t_end, abs=1e-9)
+
+
+def test_contacts_equal_the_link_frames_reference():
+    # check_contacts takes the elbow and tip from the closed-form kinematics; the reference is the DH frames of
+    # kinematics.link_frames (an independent implementation: products of the links' homogeneous transforms),
+    # over the default throw's simulated path: the same clearances and times to rounding (1e-12 m)
+    from pitchbot.field.geometry import mound_height
+    from pitchbot.throwing.contact import check_contacts
+
+    r = _default_throw()
+    arm, q = r.arm, r.q
+    frames = arm.link_frames(q)
+    shoulder, elbow, tip = (frames[:, i, :3, 3] for i in (1, 2, 3))
+    h = np.stack([arm.to_statcast(p)[:, 2] - mound_height(arm.to_statcast(p)[:, 0], arm.to_statcast(p)[:, 1])
+                  for p in (elbow, tip)])
+    ab = elbow - shoulder
+    s = np.clip(np.sum((tip - shoulder) * ab, axis=1) / np.sum(ab * ab, axis=1), 0.0, 1.0)
+    d = np.linalg.norm(tip - (shoulder + s[:, None] * ab), axis=1)
+    c = check_contacts(arm, r.t, q)
+    assert c.ground == pytest.approx(h.min(), abs=1e-12)
+    assert c.ground_point == ("elbow", "tip")[int(np.argmin(h)) // h.shape[1]]
+    assert c.ground_time == r.t[int(np.argmin(h)) % h.shape[1]]
+    assert c.self_contact == pytest.approx(d.min(), abs=1e-12) and c.self_time == r.t[int(np.argmin(d))]

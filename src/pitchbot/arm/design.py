@@ -115,7 +115,7 @@ class Base:
     forward: float = 0.0
     yaw: float = 0.0
 
-    @property
+    @cached_property  # every frame change (Arm.base_transform) reads it: mound_height once, not per call
     def surface_height(self) -> float:
         """Height of the mound surface under the base axis above home plate [m] (:func:`pitchbot.field.geometry.mound_height`)."""
         return float(field.mound_height(self.x, field.RUBBER_Y - self.forward))

@@ -16,6 +16,7 @@ from typing import Any, Final
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pitchbot.arm import kinematics as kin
 from pitchbot.field.geometry import mound_height
 
 __all__ = ["CONTACT_CLEARANCE", "Contacts", "check_contacts"]
@@ -93,8 +94,15 @@ def check_contacts(arm: Any, t: ArrayLike, q: ArrayLike, *, clearance: float | N
         Required clearance [m]; default :data:`CONTACT_CLEARANCE`.
     """
     t = np.asarray(t, dtype=float)
-    frames = arm.link_frames(np.asarray(q, dtype=float))  # (K, 4, 4, 4): frame i at [:, i]
-    shoulder, elbow, tip = (frames[:, i, :3, 3] for i in (1, 2, 3))
+    q = np.asarray(q, dtype=float)
+    tip = arm.forward_kinematics(q)
+    # the elbow (DH frame 2's origin) is the tip of an arm whose forearm continues the upper arm: two halves
+    # of a2 at q3 = 0 (exact: the halves of a binary float are exact); the shoulder (joint 2, DH frame 1's
+    # origin) is the base frame's origin, a1 = d1 = 0 (kinematics.link_frames, the reference in the tests)
+    straight = q.copy()
+    straight[..., 2] = 0.0
+    elbow = kin.forward_kinematics(0.5 * arm.a2, 0.5 * arm.a2, straight)
+    shoulder = np.zeros(3)
     heights = []
     for p in (elbow, tip):
         w = arm.to_statcast(p)
