@@ -7,7 +7,8 @@ period) and the same plan. Like with like: the MuJoCo loop
 compiled inverse-dynamics kernel for its controller that pitchbot's compiled loop calls, not the
 slower checked single-state API. Timed, alternating in each round (median): the whole
 :func:`pitchbot.throwing.throw.throw`, its compiled loop alone (:func:`pitchbot.throwing.sim.simulate`)
-and the MuJoCo loop. The first ``throw()`` (JIT or cache load) is timed apart. Then
+the MuJoCo loop, and the throw's ball flight alone on ``throw()``'s compiled RK4 and on the DOP853
+reference. The first ``throw()`` (JIT or cache load) is timed apart. Then
 :func:`pitchbot.throwing.throw.throw_batch` gives throws per second with the default
 imperfections, with every imperfection on (sensor noise of one encoder count added), and with the
 compliant drive train on (the design with its [compliance] enabled: gearbox stiffness, damping and
@@ -34,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from pitchbot.arm import closed_form as cf
 from pitchbot.arm import dynamics as dyn
 from pitchbot.arm.design import Arm
+from pitchbot.ball.flight import fly
 from pitchbot.field.batter import Batter
 from pitchbot.planning.planner import plan
 from pitchbot.throwing import mujoco_check as mjcf
@@ -59,6 +61,7 @@ def main(argv: list[str] | None = None) -> None:
     drive = th.plant_drive(arm, cfg["plant"], th.plant_factors(cfg["plant"], 1, None))
     sens = th.sensor_model(arm, cfg["sensors"], ctrl.period)
     ts = np.array([result.release.t])
+    rel = result.release
 
     def kernel_torque(model, q, dq, ddq):  # type: ignore[no-untyped-def]
         return cf.inverse_dynamics_one(model.lumped, q, dq, ddq, model.viscous, model.coulomb)
@@ -72,7 +75,10 @@ def main(argv: list[str] | None = None) -> None:
         "throw_new_plan": lambda: th.throw(next(fresh), **cfg),
         "loop": lambda: sim.simulate(drive, ctrl, sens, ref, ref.q[:1], ref.dq[:1], ts,
                                      substeps=cfg["plant"].substeps, dq_limit=arm.dq_max),
-        "mujoco": lambda: mjcf.closed_loop(result, torque=torque)}
+        "mujoco": lambda: mjcf.closed_loop(result, torque=torque),
+        # the throw's flight alone: the compiled RK4 throw() flies it on, and the DOP853 reference
+        "flight": lambda: fly(rel.position, rel.velocity, rel.spin, ball=result.ball, env=result.env, method="rk4"),
+        "flight_dop853": lambda: fly(rel.position, rel.velocity, rel.spin, ball=result.ball, env=result.env)}
     contenders["mujoco"]()
     t = alternate(contenders, n_rounds)
     q_mj, _ = mjcf.closed_loop(result, torque=torque)
@@ -84,6 +90,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  pitchbot compiled loop   {t['loop'] * 1e3:8.2f} ms")
     print(f"  MuJoCo from Python       {t['mujoco'] * 1e3:8.2f} ms  (controller: "
           f"{'raw compiled kernel' if torque else 'dynamics.inverse_dynamics'})")
+    print(f"  its flight: compiled RK4 {t['flight'] * 1e3:.2f} ms, DOP853 {t['flight_dop853'] * 1e3:.2f} ms")
     print(f"  max |q_MuJoCo − q_pitchbot| over the throw: {dq_max:.2e} rad (MuJoCo: armature only, no Coulomb)")
 
     th.throw_batch(p, 64)  # warm-up
@@ -120,6 +127,8 @@ def main(argv: list[str] | None = None) -> None:
                 TARGETS["throw_vs_mujoco"], t["throw"] < t["mujoco"], "whole throw() against the MuJoCo loop"),
             Row("throw_loop_vs_mujoco", "ms", t["loop"] * 1e3, t["mujoco"] * 1e3, t["mujoco"] / t["loop"],
                 note="pitchbot's compiled loop alone against the MuJoCo loop (same controller kernel)"),
+            Row("throw_flight", "ms", t["flight"] * 1e3, t["flight_dop853"] * 1e3, t["flight_dop853"] / t["flight"],
+                note="the throw's flight: compiled RK4 + quintic Hermite (throw()'s, 2 ms step) against DOP853 rtol 1e-10"),
             Row("throw_batch", "throws/s", rate_noisy, target=TARGETS["throw_batch"], met=rate_noisy >= 1e4,
                 note=f"every imperfection incl. sensor noise 1 count, {n_noisy} throws"),
             Row("throw_batch_default", "throws/s", rate, note=f"default imperfections (no sensor noise), {n} throws"),
