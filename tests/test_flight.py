@@ -264,3 +264,24 @@ def test_compiled_rk4_flight_errors_and_fallback():
         fly(P0, [0.8, -90 * MPH, 0.3], [0, 0, 0], method="euler")
     with pytest.raises(FlightError, match="dt"):
         fly(P0, [0.8, -90 * MPH, 0.3], [0, 0, 0], method="rk4", dt=0.05)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="the compiled batch kernel needs numba")
+def test_small_batches_on_one_thread_equal_the_parallel_kernel():
+    # a batch of up to SERIAL_MAX pitches runs the compiled kernel on one thread; the reference is the same kernel
+    # on numba's threads: each pitch's arithmetic is the same, so bit for bit (incl. wind, spin decay, a miss)
+    from pitchbot.ball import flight_kernels as fk
+    from pitchbot.ball.flight import PLANES, flight_params
+
+    p0, v0, w = _pitches(40, seed=7)
+    v0[3] = [0.0, -30 * MPH, -5.0]  # lands short of the plate
+    ball = Ball(Ball.default().mass, Ball.default().circumference, NathanAero(cd0=0.33, tau_spin=3.0), name="decay")
+    prm = flight_params(ball, Environment(wind=(2.0, -3.0, 0.5), name="windy"), 40)
+    a = fk.rk4_batch_nathan_compiled(p0, v0, w, prm, planes=PLANES, parallel=False)
+    b = fk.rk4_batch_nathan_compiled(p0, v0, w, prm, planes=PLANES, parallel=True)
+    for x, y in ((a.t, b.t), (a.position, b.position), (a.velocity, b.velocity), (a.status, b.status)):
+        np.testing.assert_array_equal(x, y)
+    assert a.status[3] == fk.STATUS_GROUND and np.all(a.status[np.arange(40) != 3] == fk.STATUS_OK)
+    assert fk.SERIAL_MAX >= 40  # so fly_batch took the one-thread path for these
+    np.testing.assert_array_equal(fly_batch(p0, v0, w, ball=ball, env=Environment(wind=(2.0, -3.0, 0.5), name="windy"),
+                                            on_miss="nan").plate_z[:3], a.position[:3, 0, 2])

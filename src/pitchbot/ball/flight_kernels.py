@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from pitchbot.ball.aero import AeroModel, aero_acceleration
 
 __all__ = [
+    "SERIAL_MAX",
     "STATUS_AWAY",
     "STATUS_GROUND",
     "STATUS_OK",
@@ -512,6 +513,12 @@ _DENSE: Any = None  # the compiled one-pitch dense RK4 (_nathan_dense_py), built
 _DENSE_AT: Any = None  # its compiled dense evaluation and step root (_dense_at_py, _step_root_py)
 _STEP_ROOT: Any = None
 _KERNEL: Any = None  # the compiled batch kernel, built on first use (importing numba costs ~0.15 s)
+_KERNEL_SERIAL: Any = None  # the same kernel on one thread, for small batches (SERIAL_MAX)
+#: Batches of at most this many pitches run the compiled kernel on one thread: starting the parallel
+#: kernel's threads costs more than flying them (measured on the 2 shared cores, load 3: 12–19 ms a
+#: launch against 14 µs for 1 pitch, 0.14 ms for 12 and 0.8 ms for 64 on one thread; 1,000 pitches
+#: 40 ms parallel, 48 ms serial). Each pitch's arithmetic is the same on either path.
+SERIAL_MAX = 256
 # the compiled helpers the kernel calls by global name, bound by _compiled_kernel()
 _nathan_acc: Any = None
 _hroot: Any = None
@@ -528,7 +535,7 @@ def numba_available() -> bool:
 
 def _compiled_kernel() -> Any:
     """Compile (once; cached on disk by Numba) the Nathan-model batch kernel."""
-    global _KERNEL, _RHS, _DENSE, _DENSE_AT, _STEP_ROOT, _nathan_acc, _hroot, _h, _prange
+    global _KERNEL, _KERNEL_SERIAL, _RHS, _DENSE, _DENSE_AT, _STEP_ROOT, _nathan_acc, _hroot, _h, _prange
     if _KERNEL is None:
         import numba
 
@@ -541,6 +548,7 @@ def _compiled_kernel() -> Any:
         _DENSE_AT = numba.njit(cache=True)(_dense_at_py)
         _STEP_ROOT = numba.njit(cache=True)(_step_root_py)
         _KERNEL = numba.njit(cache=True, parallel=True)(_nathan_batch_py)
+        _KERNEL_SERIAL = numba.njit(cache=True)(_nathan_batch_py)  # prange is range without parallel=True
     return _KERNEL
 
 
@@ -567,10 +575,13 @@ def nathan_rhs_compiled(omega: Array, prm: FlightParams) -> Any:
 
 
 def rk4_batch_nathan_compiled(p0: Array, v0: Array, omega: Array, prm: FlightParams, *,
-                              planes: tuple[float, ...], dt: float = 1e-2, t_max: float = 5.0) -> BatchCrossings:
+                              planes: tuple[float, ...], dt: float = 1e-2, t_max: float = 5.0,
+                              parallel: bool | None = None) -> BatchCrossings:
     """:func:`rk4_batch` for :class:`~pitchbot.ball.aero.NathanAero`, compiled with Numba (parallel over N).
 
-    Same steps, same Hermite crossings; raises ``RuntimeError`` if Numba is not installed.
+    Same steps, same Hermite crossings; raises ``RuntimeError`` if Numba is not installed. ``parallel``:
+    run on Numba's threads (True) or one thread (False); default by size, one thread up to
+    :data:`SERIAL_MAX` pitches. Both give the same result (tests/test_flight.py).
     """
     if not numba_available():
         raise RuntimeError("numba is not installed; use engine='numpy' (or install numba)")
@@ -589,9 +600,11 @@ def rk4_batch_nathan_compiled(p0: Array, v0: Array, omega: Array, prm: FlightPar
     out_v = np.full((n, len(planes), 3), np.nan)
     status = np.zeros(n, dtype=np.int64)
     wind = np.ascontiguousarray(np.broadcast_to(np.asarray(prm.wind, dtype=float), (n, 3)))
-    _compiled_kernel()(p0, v0, omega, col(prm.k), col(prm.radius), col(m.cd0), col(m.cd_spin), col(m.cl_a),
-                    col(m.cl_b), col(m.cl_c), col(m.tau_spin), wind, float(prm.g),
-                    np.asarray(planes, dtype=float), float(dt), float(t_max), out_t, out_p, out_v, status)
+    _compiled_kernel()
+    kernel = _KERNEL if (n > SERIAL_MAX if parallel is None else parallel) else _KERNEL_SERIAL
+    kernel(p0, v0, omega, col(prm.k), col(prm.radius), col(m.cd0), col(m.cd_spin), col(m.cl_a),
+           col(m.cl_b), col(m.cl_c), col(m.tau_spin), wind, float(prm.g),
+           np.asarray(planes, dtype=float), float(dt), float(t_max), out_t, out_p, out_v, status)
     return BatchCrossings(out_t, out_p, out_v, status)
 
 
@@ -618,7 +631,7 @@ class HermiteSolution:
         ta = np.asarray(t, dtype=float)
         out = np.empty((ta.size, 6))
         _compiled_kernel()
-        _DENSE_AT(self.rows, ta.reshape(-1), out)
+        _DENSE_AT(self.rows, np.ascontiguousarray(ta.reshape(-1)), out)
         return out.T.reshape((6, *ta.shape))
 
 
