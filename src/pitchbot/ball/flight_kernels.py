@@ -33,6 +33,8 @@ Two paths, held against each other in the tests:
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from typing import Any
 
@@ -56,6 +58,7 @@ __all__ = [
     "integrate_rk4",
     "nathan_rhs_compiled",
     "rk4_batch",
+    "threads_at_most",
 ]
 
 Array = NDArray[np.float64]
@@ -513,12 +516,30 @@ _DENSE: Any = None  # the compiled one-pitch dense RK4 (_nathan_dense_py), built
 _DENSE_AT: Any = None  # its compiled dense evaluation and step root (_dense_at_py, _step_root_py)
 _STEP_ROOT: Any = None
 _KERNEL: Any = None  # the compiled batch kernel, built on first use (importing numba costs ~0.15 s)
-_KERNEL_SERIAL: Any = None  # the same kernel on one thread, for small batches (SERIAL_MAX)
-#: Batches of at most this many pitches run the compiled kernel on one thread: starting the parallel
-#: kernel's threads costs more than flying them (measured on the 2 shared cores, load 3: 12–19 ms a
-#: launch against 14 µs for 1 pitch, 0.14 ms for 12 and 0.8 ms for 64 on one thread; 1,000 pitches
-#: 40 ms parallel, 48 ms serial). Each pitch's arithmetic is the same on either path.
+#: Batches of at most this many pitches run the compiled kernel on one thread (:func:`threads_at_most`):
+#: waking the parallel kernel's second thread on the busy cores can cost more than flying them (measured
+#: on the 2 shared cores, load 3–5: 12–19 ms a launch at times, against 14 µs for 1 pitch, 0.14 ms for 12
+#: and 0.8 ms for 64 on one thread; 1,000 pitches 26–40 ms parallel, 26–48 ms on one). Each pitch's
+#: arithmetic is the same either way.
 SERIAL_MAX = 256
+
+
+@contextmanager
+def threads_at_most(k: int) -> Iterator[None]:
+    """Run the compiled parallel kernels called inside on at most ``k`` of Numba's threads
+    (``numba.set_num_threads``, which is per calling thread), the previous number restored after.
+    A no-op without Numba."""
+    if not numba_available():
+        yield
+        return
+    import numba
+
+    before = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(int(k), before)))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
 # the compiled helpers the kernel calls by global name, bound by _compiled_kernel()
 _nathan_acc: Any = None
 _hroot: Any = None
@@ -535,7 +556,7 @@ def numba_available() -> bool:
 
 def _compiled_kernel() -> Any:
     """Compile (once; cached on disk by Numba) the Nathan-model batch kernel."""
-    global _KERNEL, _KERNEL_SERIAL, _RHS, _DENSE, _DENSE_AT, _STEP_ROOT, _nathan_acc, _hroot, _h, _prange
+    global _KERNEL, _RHS, _DENSE, _DENSE_AT, _STEP_ROOT, _nathan_acc, _hroot, _h, _prange
     if _KERNEL is None:
         import numba
 
@@ -548,7 +569,6 @@ def _compiled_kernel() -> Any:
         _DENSE_AT = numba.njit(cache=True)(_dense_at_py)
         _STEP_ROOT = numba.njit(cache=True)(_step_root_py)
         _KERNEL = numba.njit(cache=True, parallel=True)(_nathan_batch_py)
-        _KERNEL_SERIAL = numba.njit(cache=True)(_nathan_batch_py)  # prange is range without parallel=True
     return _KERNEL
 
 
@@ -600,11 +620,12 @@ def rk4_batch_nathan_compiled(p0: Array, v0: Array, omega: Array, prm: FlightPar
     out_v = np.full((n, len(planes), 3), np.nan)
     status = np.zeros(n, dtype=np.int64)
     wind = np.ascontiguousarray(np.broadcast_to(np.asarray(prm.wind, dtype=float), (n, 3)))
-    _compiled_kernel()
-    kernel = _KERNEL if (n > SERIAL_MAX if parallel is None else parallel) else _KERNEL_SERIAL
-    kernel(p0, v0, omega, col(prm.k), col(prm.radius), col(m.cd0), col(m.cd_spin), col(m.cl_a),
-           col(m.cl_b), col(m.cl_c), col(m.tau_spin), wind, float(prm.g),
-           np.asarray(planes, dtype=float), float(dt), float(t_max), out_t, out_p, out_v, status)
+    kernel = _compiled_kernel()
+    on_all = n > SERIAL_MAX if parallel is None else parallel
+    with nullcontext() if on_all else threads_at_most(1):
+        kernel(p0, v0, omega, col(prm.k), col(prm.radius), col(m.cd0), col(m.cd_spin), col(m.cl_a),
+               col(m.cl_b), col(m.cl_c), col(m.tau_spin), wind, float(prm.g),
+               np.asarray(planes, dtype=float), float(dt), float(t_max), out_t, out_p, out_v, status)
     return BatchCrossings(out_t, out_p, out_v, status)
 
 

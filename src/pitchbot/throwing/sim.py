@@ -61,6 +61,7 @@ Controller (sampled at 1/T, one-sample computation delay by default)
 from __future__ import annotations
 
 import math
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -71,6 +72,7 @@ from pitchbot.arm import drive_kernels as dk
 from pitchbot.arm import dynamics as dyn
 from pitchbot.arm import transmission
 from pitchbot.arm.params import ArmParams
+from pitchbot.ball.flight_kernels import threads_at_most
 
 FloatArray = NDArray[np.float64]
 
@@ -1478,21 +1480,24 @@ def _simulate_compiled(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref
     if volt.shape != (3, len(dk.VOLTAGE_COLUMNS)):
         raise ValueError(f"the compiled loop takes drive.voltage of shape (3, {len(dk.VOLTAGE_COLUMNS)}), got {volt.shape}")
     vfl = c(voltage_floor(volt, vec(drive.speed_max)))
-    _simulate_kernel(
-        rows(ph.lumped_rows, ph.lumped_rows.shape[1]), rows(pf.lumped_rows, pf.lumped_rows.shape[1]),
-        rows(ph.viscous_rows, 3), rows(ph.coulomb_rows, 3), rows(pf.viscous_rows, 3), rows(pf.coulomb_rows, 3),
-        nominal(nh), nominal(nf), vec(drive.gear_ratio), vec(drive.efficiency), vec(drive.torque_peak),
-        vec(drive.speed_max), float(drive.current_time_constant), float(drive.speed_band), vfl,
-        0 if ctrl.law == "computed_torque" else 1, vec(ctrl.kp), vec(ctrl.kd), vec(ctrl.gear_ratio),
-        vec(ctrl.efficiency), float(ctrl.period), int(ctrl.delay), res, noise, alpha,
-        c(ref.q), c(ref.dq), c(ref.ddq), c(ref.tau_ff), c(ref.g_d), c(ref.inertia_d), c(ref.held),
-        c(q0), c(dq0), ts, int(substeps), vec(dq_limit), bool(record),
-        tr.code, c(np.asarray(tr.delay, dtype=float)), int(tr.joint), float(tr.threshold), float(tr.direction),
-        float(tr.arm_time), c(np.asarray(tr.gain, dtype=float)), float(tr.t_target), float(tr.compensate),
-        int(tr.ready), t_fire, sp_ is not None, sp, th, ctrl.notch is not None,
-        np.ones((3, 3)) if ctrl.notch is None else c(np.asarray(ctrl.notch, dtype=float)),
-        q_rel, dq_rel, err_rel, sq, emax, sat, over, jspeed, qlo, qhi, peak, q_end, dq_end, vsat, qm_rel, dqm_rel,
-        *recs)
+    # one throw runs on one thread: the parallel loop's second thread has nothing to do, and waking it on the busy
+    # cores cost more than the throw (load 4: 16 ms a throw on two threads, 1.8–5.9 ms on one)
+    with threads_at_most(1) if n == 1 else nullcontext():
+        _simulate_kernel(
+            rows(ph.lumped_rows, ph.lumped_rows.shape[1]), rows(pf.lumped_rows, pf.lumped_rows.shape[1]),
+            rows(ph.viscous_rows, 3), rows(ph.coulomb_rows, 3), rows(pf.viscous_rows, 3), rows(pf.coulomb_rows, 3),
+            nominal(nh), nominal(nf), vec(drive.gear_ratio), vec(drive.efficiency), vec(drive.torque_peak),
+            vec(drive.speed_max), float(drive.current_time_constant), float(drive.speed_band), vfl,
+            0 if ctrl.law == "computed_torque" else 1, vec(ctrl.kp), vec(ctrl.kd), vec(ctrl.gear_ratio),
+            vec(ctrl.efficiency), float(ctrl.period), int(ctrl.delay), res, noise, alpha,
+            c(ref.q), c(ref.dq), c(ref.ddq), c(ref.tau_ff), c(ref.g_d), c(ref.inertia_d), c(ref.held),
+            c(q0), c(dq0), ts, int(substeps), vec(dq_limit), bool(record),
+            tr.code, c(np.asarray(tr.delay, dtype=float)), int(tr.joint), float(tr.threshold), float(tr.direction),
+            float(tr.arm_time), c(np.asarray(tr.gain, dtype=float)), float(tr.t_target), float(tr.compensate),
+            int(tr.ready), t_fire, sp_ is not None, sp, th, ctrl.notch is not None,
+            np.ones((3, 3)) if ctrl.notch is None else c(np.asarray(ctrl.notch, dtype=float)),
+            q_rel, dq_rel, err_rel, sq, emax, sat, over, jspeed, qlo, qhi, peak, q_end, dq_end, vsat, qm_rel, dqm_rel,
+            *recs)
     rec = None
     if record:
         rec = dict(zip(RECORD_KEYS, recs))
