@@ -74,10 +74,12 @@ class Contacts:
                 "required_clearance_m": self.clearance, "contact_ok": self.ok}
 
 
-def _segment_distance(p: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    ab = b - a
-    s = np.clip(np.einsum("...i,...i", p - a, ab) / np.maximum(np.einsum("...i,...i", ab, ab), 1e-300), 0.0, 1.0)
-    return np.asarray(np.linalg.norm(p - (a + s[..., None] * ab), axis=-1))
+def _distance_from_origin_segment(p: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Distance of points p (K, 3) from the segments 0 → b (K, 3) [m]."""
+    px, py, pz, bx, by, bz = p[:, 0], p[:, 1], p[:, 2], b[:, 0], b[:, 1], b[:, 2]
+    s = np.clip((px * bx + py * by + pz * bz) / np.maximum(bx * bx + by * by + bz * bz, 1e-300), 0.0, 1.0)
+    dx, dy, dz = px - s * bx, py - s * by, pz - s * bz
+    return np.asarray(np.sqrt(dx * dx + dy * dy + dz * dz))
 
 
 def check_contacts(arm: Any, t: ArrayLike, q: ArrayLike, *, clearance: float | None = None) -> Contacts:
@@ -102,14 +104,10 @@ def check_contacts(arm: Any, t: ArrayLike, q: ArrayLike, *, clearance: float | N
     straight = q.copy()
     straight[..., 2] = 0.0
     elbow = kin.forward_kinematics(0.5 * arm.a2, 0.5 * arm.a2, straight)
-    shoulder = np.zeros(3)
-    heights = []
-    for p in (elbow, tip):
-        w = arm.to_statcast(p)
-        heights.append(w[:, 2] - np.asarray(mound_height(w[:, 0], w[:, 1])))
-    h = np.stack(heights)  # (2, K)
+    w = arm.to_statcast(np.concatenate([elbow, tip]))  # both points at once: (2K, 3)
+    h = (w[:, 2] - np.asarray(mound_height(w[:, 0], w[:, 1]))).reshape(2, -1)  # (2, K): elbow, tip
     j, k = np.unravel_index(int(np.argmin(h)), h.shape)
-    d = _segment_distance(tip, shoulder, elbow)
+    d = _distance_from_origin_segment(tip, elbow)  # the upper arm: the shoulder (the origin) → the elbow
     m = int(np.argmin(d))
     return Contacts(ground=float(h[j, k]), ground_point=("elbow", "tip")[j], ground_time=float(t[k]),
                     self_contact=float(d[m]), self_time=float(t[m]),
