@@ -440,6 +440,30 @@ def _nathan_dense_py(p0, v0, w, c, dt, t_max, out):  # pragma: no cover - compil
     return m
 
 
+def _quintic_py(th):  # pragma: no cover - compiled by numba
+    # the quintic Hermite basis on [0, 1] (weights of p0, h·v0, h²·a0, h²·a1, h·v1, p1), its first and second θ-derivatives
+    t2 = th * th
+    t3, t4, t5 = t2 * th, t2 * t2, t2 * t2 * th
+    w = (1 - 10 * t3 + 15 * t4 - 6 * t5, th - 6 * t3 + 8 * t4 - 3 * t5, 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5,
+         0.5 * t3 - t4 + 0.5 * t5, -4 * t3 + 7 * t4 - 3 * t5, 10 * t3 - 15 * t4 + 6 * t5)
+    d = (-30 * t2 + 60 * t3 - 30 * t4, 1 - 18 * t2 + 32 * t3 - 15 * t4, th - 4.5 * t2 + 6 * t3 - 2.5 * t4,
+         1.5 * t2 - 4 * t3 + 2.5 * t4, -12 * t2 + 28 * t3 - 15 * t4, 30 * t2 - 60 * t3 + 30 * t4)
+    dd = (-60 * th + 180 * t2 - 120 * t3, -36 * th + 96 * t2 - 60 * t3, 1 - 9 * th + 18 * t2 - 10 * t3,
+          3 * th - 12 * t2 + 10 * t3, -24 * th + 84 * t2 - 60 * t3, 60 * th - 180 * t2 + 120 * t3)
+    return w, d, dd
+
+
+def _step_coefficients_py(rows, k, j):  # pragma: no cover - compiled by numba
+    # the coefficients p0, h·v0, h²·a0, h²·a1, h·v1, p1 of component j (0–2) of the position in step k, and h
+    h = rows[k + 1, 0] - rows[k, 0]
+    return ((rows[k, 1 + j], h * rows[k, 4 + j], h * h * rows[k, 7 + j], h * h * rows[k + 1, 7 + j],
+             h * rows[k + 1, 4 + j], rows[k + 1, 1 + j]), h)
+
+
+def _dot6_py(a, b):  # pragma: no cover - compiled by numba
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+
+
 def _dense_at_py(rows, ts, out):  # pragma: no cover - compiled by numba
     # the dense state (6,) at each time of ts into out (len(ts), 6): the quintic Hermite of the position through
     # p, v, a at both ends of the step holding t (the first or last step outside the rows' span), its derivative
@@ -449,59 +473,34 @@ def _dense_at_py(rows, ts, out):  # pragma: no cover - compiled by numba
         k = np.searchsorted(rows[:, 0], t, side="right") - 1
         k = min(max(k, 0), m - 2)
         h = rows[k + 1, 0] - rows[k, 0]
-        th = (t - rows[k, 0]) / h
-        t2 = th * th
-        t3, t4, t5 = t2 * th, t2 * t2, t2 * t2 * th
-        w0, w1 = 1 - 10 * t3 + 15 * t4 - 6 * t5, th - 6 * t3 + 8 * t4 - 3 * t5
-        w2, w3 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5, 0.5 * t3 - t4 + 0.5 * t5
-        w4, w5 = -4 * t3 + 7 * t4 - 3 * t5, 10 * t3 - 15 * t4 + 6 * t5
-        d0, d1 = -30 * t2 + 60 * t3 - 30 * t4, 1 - 18 * t2 + 32 * t3 - 15 * t4
-        d2, d3 = th - 4.5 * t2 + 6 * t3 - 2.5 * t4, 1.5 * t2 - 4 * t3 + 2.5 * t4
-        d4, d5 = -12 * t2 + 28 * t3 - 15 * t4, 30 * t2 - 60 * t3 + 30 * t4
+        w, d, _ = _quintic((t - rows[k, 0]) / h)
         for j in range(3):
-            p0, v0, a0 = rows[k, 1 + j], h * rows[k, 4 + j], h * h * rows[k, 7 + j]
-            p1, v1, a1 = rows[k + 1, 1 + j], h * rows[k + 1, 4 + j], h * h * rows[k + 1, 7 + j]
-            out[i, j] = w0 * p0 + w1 * v0 + w2 * a0 + w3 * a1 + w4 * v1 + w5 * p1
-            out[i, 3 + j] = (d0 * p0 + d1 * v0 + d2 * a0 + d3 * a1 + d4 * v1 + d5 * p1) / h
+            c, _ = _step_coefficients(rows, k, j)
+            out[i, j] = _dot6(w, c)
+            out[i, 3 + j] = _dot6(d, c) / h
 
 
 def _step_root_py(rows, k, comp, target):  # pragma: no cover - compiled by numba
     # the time inside step k where component comp (0–2 position, 3–5 velocity) of the dense state equals
     # target: Newton's method in θ on the step's interpolant, kept inside its bracket by bisection
-    h = rows[k + 1, 0] - rows[k, 0]
-    j = comp % 3
-    c0, c1, c2 = rows[k, 1 + j], h * rows[k, 4 + j], h * h * rows[k, 7 + j]
-    c3, c4, c5 = h * h * rows[k + 1, 7 + j], h * rows[k + 1, 4 + j], rows[k + 1, 1 + j]
-    scale = 1.0 if comp < 3 else 1.0 / h
+    c, h = _step_coefficients(rows, k, comp % 3)
     lo, hi = 0.0, 1.0
-    g_lo = (rows[k, 1 + comp] if comp < 3 else rows[k, 4 + j]) - target
-    g_hi = (rows[k + 1, 1 + comp] if comp < 3 else rows[k + 1, 4 + j]) - target
+    g_lo = rows[k, 1 + comp] - target  # the state's columns: 1–3 p, 4–6 v
+    g_hi = rows[k + 1, 1 + comp] - target
     th = g_lo / (g_lo - g_hi) if g_lo != g_hi else 0.5
     for _ in range(60):
-        t2 = th * th
-        t3, t4, t5 = t2 * th, t2 * t2, t2 * t2 * th
+        w, d, dd = _quintic(th)
         if comp < 3:  # the position and its θ-derivative
-            f = ((1 - 10 * t3 + 15 * t4 - 6 * t5) * c0 + (th - 6 * t3 + 8 * t4 - 3 * t5) * c1
-                 + (0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5) * c2 + (0.5 * t3 - t4 + 0.5 * t5) * c3
-                 + (-4 * t3 + 7 * t4 - 3 * t5) * c4 + (10 * t3 - 15 * t4 + 6 * t5) * c5)
-            df = ((-30 * t2 + 60 * t3 - 30 * t4) * c0 + (1 - 18 * t2 + 32 * t3 - 15 * t4) * c1
-                  + (th - 4.5 * t2 + 6 * t3 - 2.5 * t4) * c2 + (1.5 * t2 - 4 * t3 + 2.5 * t4) * c3
-                  + (-12 * t2 + 28 * t3 - 15 * t4) * c4 + (30 * t2 - 60 * t3 + 30 * t4) * c5)
-        else:  # the velocity (the position's derivative) and its θ-derivative
-            f = ((-30 * t2 + 60 * t3 - 30 * t4) * c0 + (1 - 18 * t2 + 32 * t3 - 15 * t4) * c1
-                 + (th - 4.5 * t2 + 6 * t3 - 2.5 * t4) * c2 + (1.5 * t2 - 4 * t3 + 2.5 * t4) * c3
-                 + (-12 * t2 + 28 * t3 - 15 * t4) * c4 + (30 * t2 - 60 * t3 + 30 * t4) * c5)
-            df = ((-60 * th + 180 * t2 - 120 * t3) * c0 + (-36 * th + 96 * t2 - 60 * t3) * c1
-                  + (1 - 9 * th + 18 * t2 - 10 * t3) * c2 + (3 * th - 12 * t2 + 10 * t3) * c3
-                  + (-24 * th + 84 * t2 - 60 * t3) * c4 + (60 * th - 180 * t2 + 120 * t3) * c5)
-        g = f * scale - target
+            g, dg = _dot6(w, c) - target, _dot6(d, c)
+        else:  # the velocity (the position's time derivative) and its θ-derivative
+            g, dg = _dot6(d, c) / h - target, _dot6(dd, c) / h
         if g == 0.0:
             break
         if (g < 0.0) == (g_lo < 0.0):
             lo, g_lo = th, g
         else:
             hi = th
-        new = th - g / (df * scale) if df != 0.0 else 0.5 * (lo + hi)
+        new = th - g / dg if dg != 0.0 else 0.5 * (lo + hi)
         if not (lo < new < hi):
             new = 0.5 * (lo + hi)
         done = abs(new - th) <= 1e-15
@@ -542,6 +541,9 @@ def threads_at_most(k: int) -> Iterator[None]:
         numba.set_num_threads(before)
 # the compiled helpers the kernel calls by global name, bound by _compiled_kernel()
 _nathan_acc: Any = None
+_quintic: Any = None
+_step_coefficients: Any = None
+_dot6: Any = None
 _hroot: Any = None
 _h: Any = None
 _prange: Any = None
@@ -557,6 +559,7 @@ def numba_available() -> bool:
 def _compiled_kernel() -> Any:
     """Compile (once; cached on disk by Numba) the Nathan-model batch kernel."""
     global _KERNEL, _RHS, _DENSE, _DENSE_AT, _STEP_ROOT, _nathan_acc, _hroot, _h, _prange
+    global _quintic, _step_coefficients, _dot6
     if _KERNEL is None:
         import numba
 
@@ -566,6 +569,9 @@ def _compiled_kernel() -> Any:
         _prange = numba.prange
         _RHS = numba.njit(cache=True)(_nathan_rhs_py)
         _DENSE = numba.njit(cache=True)(_nathan_dense_py)
+        _quintic = numba.njit(cache=True)(_quintic_py)
+        _step_coefficients = numba.njit(cache=True)(_step_coefficients_py)
+        _dot6 = numba.njit(cache=True)(_dot6_py)
         _DENSE_AT = numba.njit(cache=True)(_dense_at_py)
         _STEP_ROOT = numba.njit(cache=True)(_step_root_py)
         _KERNEL = numba.njit(cache=True, parallel=True)(_nathan_batch_py)
