@@ -61,6 +61,7 @@ Controller (sampled at 1/T, one-sample computation delay by default)
 from __future__ import annotations
 
 import math
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -71,6 +72,7 @@ from pitchbot.arm import drive_kernels as dk
 from pitchbot.arm import dynamics as dyn
 from pitchbot.arm import transmission
 from pitchbot.arm.params import ArmParams
+from pitchbot.ball.flight_kernels import threads_at_most
 
 FloatArray = NDArray[np.float64]
 
@@ -225,9 +227,29 @@ def voltage_floor(voltage: FloatArray, speed_max: FloatArray) -> FloatArray:
     is below 1e-3 of the stall limit (near the no-load speed, where the root cancels) has bound 0.
     A joint without drive data (∞ voltage) or with a falling saturation curve has bound 0 (its rows
     are handled as before). The result is bit for bit that of the full formula.
+
+    It depends on nothing but its two inputs and costs about 0.14 ms, which every closed-loop run
+    paid: it is kept per input (their bytes the key, :data:`VOLTAGE_FLOOR_MEMO` entries at most) and a
+    fresh copy returned.
     """
-    v = np.asarray(voltage, dtype=float)
-    w_top = np.asarray(speed_max, dtype=float)
+    v = np.ascontiguousarray(voltage, dtype=float)
+    w_top = np.ascontiguousarray(speed_max, dtype=float)
+    key = (VOLTAGE_FLOOR_CELLS, v.shape, v.tobytes(), w_top.shape, w_top.tobytes())
+    hit = _FLOOR_MEMO.get(key)
+    if hit is None:
+        if len(_FLOOR_MEMO) >= VOLTAGE_FLOOR_MEMO:
+            _FLOOR_MEMO.clear()
+        hit = _FLOOR_MEMO[key] = _voltage_floor(v, w_top)
+    return hit.copy()
+
+
+#: Inputs :func:`voltage_floor` keeps its result for (one per drive: a few in any run).
+VOLTAGE_FLOOR_MEMO = 64
+_FLOOR_MEMO: dict[tuple[object, ...], FloatArray] = {}
+
+
+def _voltage_floor(v: FloatArray, w_top: FloatArray) -> FloatArray:
+    """:func:`voltage_floor`'s table, computed."""
     cells = VOLTAGE_FLOOR_CELLS
     top = w_top[:, None] * np.arange(1, cells + 1) / cells * (1.0 + 1e-9)
     floor = np.zeros((3, cells))
@@ -1458,21 +1480,24 @@ def _simulate_compiled(drive: Drive, ctrl: ControlLaw, sensors: SensorModel, ref
     if volt.shape != (3, len(dk.VOLTAGE_COLUMNS)):
         raise ValueError(f"the compiled loop takes drive.voltage of shape (3, {len(dk.VOLTAGE_COLUMNS)}), got {volt.shape}")
     vfl = c(voltage_floor(volt, vec(drive.speed_max)))
-    _simulate_kernel(
-        rows(ph.lumped_rows, ph.lumped_rows.shape[1]), rows(pf.lumped_rows, pf.lumped_rows.shape[1]),
-        rows(ph.viscous_rows, 3), rows(ph.coulomb_rows, 3), rows(pf.viscous_rows, 3), rows(pf.coulomb_rows, 3),
-        nominal(nh), nominal(nf), vec(drive.gear_ratio), vec(drive.efficiency), vec(drive.torque_peak),
-        vec(drive.speed_max), float(drive.current_time_constant), float(drive.speed_band), vfl,
-        0 if ctrl.law == "computed_torque" else 1, vec(ctrl.kp), vec(ctrl.kd), vec(ctrl.gear_ratio),
-        vec(ctrl.efficiency), float(ctrl.period), int(ctrl.delay), res, noise, alpha,
-        c(ref.q), c(ref.dq), c(ref.ddq), c(ref.tau_ff), c(ref.g_d), c(ref.inertia_d), c(ref.held),
-        c(q0), c(dq0), ts, int(substeps), vec(dq_limit), bool(record),
-        tr.code, c(np.asarray(tr.delay, dtype=float)), int(tr.joint), float(tr.threshold), float(tr.direction),
-        float(tr.arm_time), c(np.asarray(tr.gain, dtype=float)), float(tr.t_target), float(tr.compensate),
-        int(tr.ready), t_fire, sp_ is not None, sp, th, ctrl.notch is not None,
-        np.ones((3, 3)) if ctrl.notch is None else c(np.asarray(ctrl.notch, dtype=float)),
-        q_rel, dq_rel, err_rel, sq, emax, sat, over, jspeed, qlo, qhi, peak, q_end, dq_end, vsat, qm_rel, dqm_rel,
-        *recs)
+    # one throw runs on one thread: the parallel loop's second thread has nothing to do, and waking it on the busy
+    # cores cost more than the throw (load 4: 16 ms a throw on two threads, 1.8–5.9 ms on one)
+    with threads_at_most(1) if n == 1 else nullcontext():
+        _simulate_kernel(
+            rows(ph.lumped_rows, ph.lumped_rows.shape[1]), rows(pf.lumped_rows, pf.lumped_rows.shape[1]),
+            rows(ph.viscous_rows, 3), rows(ph.coulomb_rows, 3), rows(pf.viscous_rows, 3), rows(pf.coulomb_rows, 3),
+            nominal(nh), nominal(nf), vec(drive.gear_ratio), vec(drive.efficiency), vec(drive.torque_peak),
+            vec(drive.speed_max), float(drive.current_time_constant), float(drive.speed_band), vfl,
+            0 if ctrl.law == "computed_torque" else 1, vec(ctrl.kp), vec(ctrl.kd), vec(ctrl.gear_ratio),
+            vec(ctrl.efficiency), float(ctrl.period), int(ctrl.delay), res, noise, alpha,
+            c(ref.q), c(ref.dq), c(ref.ddq), c(ref.tau_ff), c(ref.g_d), c(ref.inertia_d), c(ref.held),
+            c(q0), c(dq0), ts, int(substeps), vec(dq_limit), bool(record),
+            tr.code, c(np.asarray(tr.delay, dtype=float)), int(tr.joint), float(tr.threshold), float(tr.direction),
+            float(tr.arm_time), c(np.asarray(tr.gain, dtype=float)), float(tr.t_target), float(tr.compensate),
+            int(tr.ready), t_fire, sp_ is not None, sp, th, ctrl.notch is not None,
+            np.ones((3, 3)) if ctrl.notch is None else c(np.asarray(ctrl.notch, dtype=float)),
+            q_rel, dq_rel, err_rel, sq, emax, sat, over, jspeed, qlo, qhi, peak, q_end, dq_end, vsat, qm_rel, dqm_rel,
+            *recs)
     rec = None
     if record:
         rec = dict(zip(RECORD_KEYS, recs))
