@@ -410,7 +410,8 @@ if HAVE_NUMBA:
     # reassociation lets LLVM reorder the long sums of the closed form (measured ≈ 10 % faster);
     # no 'nnan'/'ninf', so NaN and inf still propagate. sincos gets only FMA contraction: its
     # Cody–Waite reduction must be evaluated in the order written.
-    _jit = _numba.njit(cache=True, error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"})
+    _FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
+    _jit = _numba.njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
     sincos = _numba.njit(cache=True, error_model="numpy", fastmath={"contract"})(sincos)
     sign = _jit(sign)
     ldl_solve = _jit(ldl_solve)
@@ -530,6 +531,8 @@ if HAVE_NUMBA:
         _forward_dynamics_write(pn, q, dq, tau, viscous, coulomb, out)
         return out
 
+    _CLOSED: dict[str, object] = {}  # name -> its closed one-state dispatcher, see single_state_kernel
+
     def single_state_kernel(name):
         """The kernel ``<name>_into``, compiled for one signature and closed to any other.
 
@@ -540,7 +543,15 @@ if HAVE_NUMBA:
         numba's dispatcher, so a caller can try the fast call and fall back to its general
         path; a wrong length returns False. Compiles on the first call (or loads numba's
         disk cache), only the kernel asked for; later calls return it at once.
+
+        It is a dispatcher of its own over ``<name>_into``'s Python function, not the one
+        compiled callers (pitchbot.throwing.sim) use: closing that one would refuse their
+        specialisations, and once they had compiled it first it stayed open to any argument
+        (a big-endian array then failed in numba's typing instead of raising TypeError).
         """
+        closed = _CLOSED.get(name)
+        if closed is not None:
+            return closed
         f8 = _numba.types.float64
         par = _numba.types.Array(f8, 1, "C", readonly=True)
         state = _numba.types.Array(f8, 1, "A", readonly=True)
@@ -549,10 +560,10 @@ if HAVE_NUMBA:
                        "gravity": (gravity_into, (par, state, vec)),
                        "inverse_dynamics": (inverse_dynamics_into, (par, state, state, state, vec)),
                        "forward_dynamics": (forward_dynamics_into, (par, state, state, state, vec))}[name]
-        if not kernel.signatures:
-            kernel.compile(sig)
-            kernel.disable_compile()
-        return kernel
+        # explicit signatures: numba compiles them and disables compiling any other
+        closed = _CLOSED[name] = _numba.njit([sig], cache=True, error_model="numpy",
+                                                fastmath=_FASTMATH)(kernel.py_func)
+        return closed
 
     @_jit
     def trig_block(q, n0, n1, t):
