@@ -80,3 +80,38 @@ def test_progress_counts_task_sizes() -> None:
         assert seen[-1] == (5, 5) and len(seen) == 2 and seen[0] in ((3, 5), (2, 5))
     with pytest.raises(ValueError, match="one count per task"):
         map_tasks(_square, [1, 2], sizes=[3])
+
+
+_SCRIPT_IMPORTING_NUMBA = '''
+import numba  # before the pool: a spawned worker re-imports this script, so Numba loads there first
+
+from pitchbot.analysis.cluster import process_pool
+
+
+def threads(_):
+    import numba
+    return numba.get_num_threads()
+
+
+if __name__ == "__main__":
+    with process_pool(2) as pool:
+        print(sorted(set(pool.map(threads, range(4)))))
+'''
+
+
+def test_pool_workers_run_one_numba_thread_even_when_the_main_script_imports_numba(tmp_path) -> None:
+    # Expected [1]: process_pool promises one Numba thread per worker (k processes on k cores);
+    # a worker that kept Numba's default (one per core) would oversubscribe the machine. (On a
+    # one-core machine Numba's default is 1 too, and this cannot tell the two apart.)
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "main_imports_numba.py"
+    script.write_text(_SCRIPT_IMPORTING_NUMBA, encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_NUM_THREADS"}
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parents[1] / "src")
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=300,
+                         check=True)
+    assert out.stdout.strip() == "[1]", out.stderr

@@ -44,6 +44,7 @@ PRESENTATION = ("pitchbot.report", "pitchbot.cli", "matplotlib", "playwright")
 
 #: The compiled kernels (numba or plain numpy on flat arrays) and the parameter struct they take.
 KERNELS = (
+    "analysis/torque_kernels.py",
     "arm/closed_form.py",
     "arm/drive_kernels.py",
     "arm/dynamics.py",

@@ -28,6 +28,7 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import os
+import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import CancelledError, Executor, Future, ProcessPoolExecutor, as_completed
 from typing import Any, TypeVar
@@ -190,9 +191,15 @@ def _offset(progress: Progress, before: int, size: int, total: int) -> Callable[
 
 def _one_thread_per_process() -> None:
     # k processes on k cores: Numba's parallel loops in each would oversubscribe them. Runs in
-    # the fresh (spawned) worker before any task has imported Numba.
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    # the fresh (spawned) worker before its first task.
+    # (a NUMBA_NUM_THREADS the user set is kept)
+    threads = int(os.environ.setdefault("NUMBA_NUM_THREADS", "1"))
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    # A spawned worker first re-imports the parent's main script; if that script imports Numba,
+    # Numba has read its thread count already and the variable above comes too late.
+    numba = sys.modules.get("numba")
+    if numba is not None:
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 
 def process_pool(workers: int | None = None) -> ProcessPoolExecutor:

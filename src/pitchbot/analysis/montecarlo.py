@@ -360,21 +360,26 @@ def _violations(plan: Plan, s: Samples, dq_release: FloatArray) -> NDArray[np.bo
     """Whether the planned motion, on each sampled arm and motors, exceeds a drive limit.
 
     Torque: the motor torque of the planned motion on the sampled arm (:func:`torque_components`,
-    gearbox efficiency by :meth:`Arm.motor_torque`) against the peak torque scaled by the
-    sampled torque-constant factor, anywhere along the motion. Speed: the joint speed at the
-    (perturbed) release against the joint speed limit.
+    gearbox efficiency by :func:`pitchbot.arm.transmission.motor_torque`, the peak over the motion
+    by :func:`pitchbot.analysis.torque_kernels.peak_motor_torque`) against the peak torque scaled
+    by the sampled torque-constant factor. Speed: the joint speed at the (perturbed) release
+    against the joint speed limit.
     """
+    from pitchbot.analysis.torque_kernels import peak_motor_torque
+
     arm = plan.arm
     design = [k for k in s.active if k.startswith("design.")]
     available = np.asarray(arm.torque_peak_motor) * s["design.torque_constant_factor"]  # (n, 3)
     if design and set(design) != {"design.torque_constant_factor"}:
         c = torque_components(plan)
-        fm, fi, fr = (s["design.body_mass_factor"], s["design.body_inertia_factor"],
-                      s["design.rotor_inertia_factor"])
-        parts = np.stack([c[f"{k}{i}"] for k in ("mass", "inertia", "rotor") for i in range(3)])  # (9, T, 3)
-        factors = np.concatenate([fm, fi, fr], axis=1)  # (n, 9)
-        tau = np.einsum("nk,ktj->ntj", factors, parts) + s["design.friction_factor"][:, None, :] * c["friction"]
-        peak = np.max(np.abs(arm.motor_torque(tau, plan.dq[None])), axis=1)  # (n, 3)
+        fric = c["friction"]
+        # twelve parts: 3 masses, 3 inertia tensors, 3 rotors, and each joint's friction alone
+        # (its factor is per joint), so the torque is weights @ parts
+        parts = np.stack([c[f"{k}{i}"] for k in ("mass", "inertia", "rotor") for i in range(3)]
+                         + [np.where(np.arange(3) == j, fric, 0.0) for j in range(3)])  # (12, T, 3)
+        weights = np.concatenate([s["design.body_mass_factor"], s["design.body_inertia_factor"],
+                                  s["design.rotor_inertia_factor"], s["design.friction_factor"]], axis=1)  # (n, 12)
+        peak = peak_motor_torque(weights, parts, plan.dq, arm.gear_ratio, arm.efficiency)  # (n, 3)
     else:
         peak = np.broadcast_to(np.max(np.abs(plan.tau_motor), axis=0), available.shape)
     over_torque = np.any(peak > available * (1 + 1e-9), axis=1)
