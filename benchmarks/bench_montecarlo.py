@@ -12,9 +12,13 @@ and the pitches per second of each are printed with the ratio to the baseline me
 same run: the one-process run and the warm process pool alternate round by round (median).
 Every run is checked to give the same plate locations (the seed fixes the result, not the
 worker count). Process start-up (worker imports, Numba compilation) is timed separately from
-the steady state (the pool's first run). Note that the baseline is not single-threaded: the
-compiled flight kernel runs Numba-parallel over the batch on every core of this process. The
-full run also compares the per-pitch CPU cost of 10⁵ and 10⁶ runs with that of 10⁴ (issue 15
+the steady state (the pool's first run). Note that the baseline is not single-threaded: its
+compiled kernels (the flight, the limit check) run Numba-parallel over the batch on every core
+of this process. So a third contender, alternated with the two, is the same process on one
+Numba thread: the pool's workers do that work each, so two of them can reach at best
+2 × (baseline time) / (one-thread time) against the baseline (Amdahl's bound, printed as
+``montecarlo_bound``), and the pool against one thread (``montecarlo_process_scaling``, ideally
+2) says how much the processes themselves lose. The full run also compares the per-pitch CPU cost of 10⁵ and 10⁶ runs with that of 10⁴ (issue 15
 asks it flat up to 10⁶; the 10⁶ run takes minutes); ``--quick`` skips that and the Dask cluster.
 
 ``--matrix`` also times the full verification matrix (shipped roster × zones 1–9 × 80/90/100 mph).
@@ -44,6 +48,20 @@ def _timed(fn, *args, **kwargs):  # type: ignore[no-untyped-def]
     return out, time.perf_counter() - t
 
 
+def _one_numba_thread(fn):  # type: ignore[no-untyped-def]
+    """``fn`` run with this process's Numba kernels on one thread, as each pool worker runs them."""
+    import numba
+
+    def run() -> None:
+        before = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            fn()
+        finally:
+            numba.set_num_threads(before)
+    return run
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="2000 pitches instead of 20000")
@@ -61,12 +79,16 @@ def main(argv: list[str] | None = None) -> None:
         _, start = _timed(run_monte_carlo, p, u, n, seed=1, chunk_size=chunk, cluster=pool)
         outs: dict = {}
         t = alternate({"one": lambda: outs.__setitem__("one", run_monte_carlo(p, u, n, seed=1, chunk_size=chunk)),
+                       "one_thread": _one_numba_thread(
+                           lambda: outs.__setitem__("one_thread", run_monte_carlo(p, u, n, seed=1, chunk_size=chunk))),
                        "pool": lambda: outs.__setitem__("pool", run_monte_carlo(p, u, n, seed=1, chunk_size=chunk,
                                                                                 cluster=pool))}, n_rounds)
-    t1, tp = t["one"], t["pool"]
-    base, procs = outs["one"], outs["pool"]
-    rows_txt = [("1 process", t1, None), (f"{cores} local processes (warm pool)", tp, start)]
-    same = [np.array_equal(procs.outputs["plate_x"], base.outputs["plate_x"], equal_nan=True)]
+    t1, t1t, tp = t["one"], t["one_thread"], t["pool"]
+    base = outs["one"]
+    rows_txt = [("1 process", t1, None), ("1 process, one Numba thread", t1t, None),
+                (f"{cores} local processes (warm pool)", tp, start)]
+    same = [np.array_equal(outs[k].outputs["plate_x"], base.outputs["plate_x"], equal_nan=True)
+            for k in ("one_thread", "pool")]
     try:
         if args.quick:
             raise ImportError("skipped in --quick")
@@ -74,8 +96,9 @@ def main(argv: list[str] | None = None) -> None:
     except ImportError as exc:
         print(f"no Dask cluster figure ({exc}; needs pip install 'dask[distributed]')")
     else:
+        # one Numba thread per worker too (set before the worker starts, so before Numba loads)
         with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=40) as cluster, Client(cluster) as client:
+                          silence_logs=40, env={"NUMBA_NUM_THREADS": "1"}) as cluster, Client(cluster) as client:
             _, dstart = _timed(run_monte_carlo, p, u, n, seed=1, chunk_size=chunk, cluster=client)
             dask_res, td = _timed(run_monte_carlo, p, u, n, seed=1, chunk_size=chunk, cluster=client)
         rows_txt.append((f"Dask LocalCluster, {cores} workers", td, dstart))
@@ -88,6 +111,11 @@ def main(argv: list[str] | None = None) -> None:
     print(f"same result on every path: {all(same)}")
     rows = [Row("montecarlo", "pitches/s", n / tp, n / t1, t1 / tp, TARGETS["montecarlo"], t1 / tp >= 1.8,
                 f"{cores} processes against one, {n} pitches, median of {n_rounds} alternated rounds"),
+            Row("montecarlo_bound", "x", cores * t1 / t1t,
+                note=f"what {cores} processes can reach against one at perfect scaling: {cores} x (one process, "
+                     f"{t1:.2f} s) / (one process on one Numba thread, {t1t:.2f} s), same rounds"),
+            Row("montecarlo_process_scaling", "x", t1t / tp,
+                note=f"{cores} processes against one process on one Numba thread (ideal {cores}), same rounds"),
             Row("montecarlo_pool_first_run", "s", start, note="the pool's first run: worker start, imports, JIT")]
     if not args.quick:
         # per-pitch CPU time (one process) at 1e4, 1e5 and 1e6 pitches; 1e4 timed before and after
