@@ -18,7 +18,10 @@ of this process. So a third contender, alternated with the two, is the same proc
 Numba thread: the pool's workers do that work each, so two of them can reach at best
 2 × (baseline time) / (one-thread time) against the baseline (Amdahl's bound, printed as
 ``montecarlo_bound``), and the pool against one thread (``montecarlo_process_scaling``, ideally
-2) says how much the processes themselves lose. The full run also compares the per-pitch CPU cost of 10⁵ and 10⁶ runs with that of 10⁴ (issue 15
+2) says how much the processes themselves lose. These need the machine otherwise idle: Linux
+shares the CPU between sessions (``sched_autogroup``), not processes, so while another job runs
+two processes get about the share one gets; the share of the CPU other jobs used just before
+and after the rounds is printed and saved (``busy_elsewhere``). The full run also compares the per-pitch CPU cost of 10⁵ and 10⁶ runs with that of 10⁴ (issue 15
 asks it flat up to 10⁶; the 10⁶ run takes minutes); ``--quick`` skips that and the Dask cluster.
 
 ``--matrix`` also times the full verification matrix (shipped roster × zones 1–9 × 80/90/100 mph).
@@ -48,6 +51,23 @@ def _timed(fn, *args, **kwargs):  # type: ignore[no-untyped-def]
     return out, time.perf_counter() - t
 
 
+def _busy_elsewhere(seconds: float = 1.0) -> float:
+    """Fraction of the machine's CPU time other jobs use while this process sleeps ``seconds`` (Linux
+    ``/proc/stat``; NaN elsewhere)."""
+    def snapshot() -> tuple[int, int]:
+        with open("/proc/stat", encoding="ascii") as f:
+            ticks = [int(x) for x in f.readline().split()[1:]]
+        return sum(ticks), ticks[3] + ticks[4]  # all, idle + iowait
+
+    try:
+        total0, idle0 = snapshot()
+        time.sleep(seconds)
+        total1, idle1 = snapshot()
+    except OSError:
+        return float("nan")
+    return 1.0 - (idle1 - idle0) / max(total1 - total0, 1)
+
+
 def _one_numba_thread(fn):  # type: ignore[no-untyped-def]
     """``fn`` run with this process's Numba kernels on one thread, as each pool worker runs them."""
     import numba
@@ -74,6 +94,7 @@ def main(argv: list[str] | None = None) -> None:
     u = Uncertainty.default()
     run_monte_carlo(p, u, 200, seed=0)  # compile and warm the caches of this process
 
+    busy_before = _busy_elsewhere()
     n_rounds = 3
     with process_pool(cores) as pool:
         _, start = _timed(run_monte_carlo, p, u, n, seed=1, chunk_size=chunk, cluster=pool)
@@ -109,6 +130,12 @@ def main(argv: list[str] | None = None) -> None:
     for name, tt, first in rows_txt:
         print(f"{name:<40s} {tt:8.2f} {n / tt:10.0f} {t1 / tt:12.2f} {'' if first is None else f'{first:11.2f}'}")
     print(f"same result on every path: {all(same)}")
+    busy = (busy_before, _busy_elsewhere())
+    if max(busy) > 0.25:
+        # Linux shares the CPU between sessions (sched_autogroup), not processes: while another
+        # session keeps cores busy, this one's processes together get about the share one gets
+        print(f"other jobs used {busy[0]:.0%} and {busy[1]:.0%} of the machine just before and after the rounds: "
+              "the 2-process figures say little (the scheduler shares the CPU between sessions, not processes)")
     rows = [Row("montecarlo", "pitches/s", n / tp, n / t1, t1 / tp, TARGETS["montecarlo"], t1 / tp >= 1.8,
                 f"{cores} processes against one, {n} pitches, median of {n_rounds} alternated rounds"),
             Row("montecarlo_bound", "x", cores * t1 / t1t,
@@ -132,7 +159,8 @@ def main(argv: list[str] | None = None) -> None:
                             TARGETS["montecarlo_scaling"], ratio >= 0.9,
                             note=f"CPU per pitch at {size:.0e} (pitchbot column) against 1e4 (baseline column, "
                                  f"{cost[10_000][0]:.1f} and {cost[10_000][1]:.1f} before and after), one process"))
-    report("montecarlo", "Monte Carlo throughput", rows, quick=args.quick, same_result=all(same))
+    report("montecarlo", "Monte Carlo throughput", rows, quick=args.quick, same_result=all(same),
+           busy_elsewhere=busy)
 
     if args.matrix:
         from pitchbot.analysis.verify import VerifyOptions, format_matrix, verify
