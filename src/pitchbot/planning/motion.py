@@ -285,13 +285,26 @@ class ThrowOCP:
         n_w = len(lbx)
         if guess is None:
             # IPOPT rarely finds its way around the ground from a naive start: solve without it
-            # first, then from there with it (the first solve is the usual 0.1 s problem)
+            # first, then from there with it, only if the first solution goes below it
             solver = self.solver
             free = lbg.copy()
             free[self._ground_rows] = -np.inf
             first = interruptible(solver, x0=np.clip(self.initial_guess(q_r, dq_r), lbx, ubx), lbx=lbx, ubx=ubx,
                                   lbg=free, ubg=ubg, p=p)
-            res = interruptible(solver, x0=first["x"], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+            clear = np.asarray(first["g"]).ravel()[self._ground_rows] >= lbg[self._ground_rows]
+            if solver.stats().get("success", False) and np.all(clear):
+                # a KKT point of the problem without the ground rows that keeps clear of the ground
+                # is one of the whole problem (the ground rows inactive, their multipliers zero):
+                # a second solve from there, restarted at IPOPT's initial barrier, only wandered
+                # along the nearly flat wind-up direction to another point (issue 10)
+                res = first
+            elif solver.stats().get("success", False):
+                # from the first solution and its multipliers, near the central path
+                solver = self.warm_solver
+                res = interruptible(solver, x0=first["x"], lam_x0=first["lam_x"], lam_g0=first["lam_g"],
+                                    lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+            else:
+                res = interruptible(solver, x0=first["x"], lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
         else:
             g = np.asarray(guess, dtype=float)
             solver = self.warm_solver
