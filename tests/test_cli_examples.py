@@ -52,7 +52,7 @@ NARROWER = {"verify": [("--zones", "5"), ("--speeds", "90"), ("--roster", "one_b
 SLOW = {"size", "replicate", "campaign", "safety"}
 #: Exit codes other than 0 that an example's command gives on the shipped design, and why: 'pitchbot
 #: safety' exits 1 on a failed criterion, and the shipped design fails one (docs/safety.md: an encoder
-#: fault on joint 2 at 0.220 s on zone 1 puts 2584 J into its 600 J lower absorber). Fixing the design fixes this pin.
+#: fault on joint 2 at 0.220 s on zone 5 puts 2514 J into its 600 J lower absorber). Fixing the design fixes this pin.
 EXIT = {"safety": 1}
 SLOW_ARGV = [["plan", "--speed", "95", "--target", "low and away", "--batter", "tall_l", "--json"]]
 RUN_SLOW = os.environ.get("PITCHBOT_SLOW_EXAMPLES", "") == "1"
