@@ -32,6 +32,7 @@ from common import TARGETS, Row, first_call, report
 
 from pitchbot.arm.design import Arm
 from pitchbot.field.batter import load_roster
+from pitchbot.planning import motion
 from pitchbot.planning.planner import PlanOptions, ocp_for, plan
 
 #: Issue 10's planning-speed condition, as a target string for the rows that compare.
@@ -120,7 +121,51 @@ def main(argv: list[str] | None = None) -> None:
                              f"{ce / cr:.2f}x CPU ({ce:.2f} / {cr:.2f} s; met on CPU); median of the "
                              f"per-case CPU ratios {paired:.2f}x; medians {statistics.median(wall['envelope']):.3f}"
                              f" / {statistics.median(wall['rectangle']):.3f} s wall"))
+    rows += solver_rows(arms["envelope"], [(roster[who], mph, zones) for who in batters for mph in speeds])
     report("plan", "planning speed", rows, quick=args.quick)
+
+
+def solver_rows(arm: Arm, sweeps: list[tuple[object, int, object]]) -> list[Row]:
+    """What bounds a plan's time: each IPOPT solve's iterations and wall time, recorded around
+    ``motion.interruptible`` (every solve goes through it), for the cold and warm plans of the
+    same cases once more (one round, the default design)."""
+    calls: list[tuple[int, float]] = []
+    real = motion.interruptible
+
+    def recorded(solver, **kw):  # type: ignore[no-untyped-def]
+        t = time.perf_counter()
+        out = real(solver, **kw)
+        calls.append((int(solver.stats()["iter_count"]), time.perf_counter() - t))
+        return out
+
+    per: dict[str, list[tuple[float, int, int, float]]] = {"cold": [], "warm": []}
+    motion.interruptible = recorded
+    try:
+        for batter, mph, zones in sweeps:
+            prev = None
+            for zone in zones:  # type: ignore[attr-defined]
+                for kind in ("cold", "warm") if prev is not None else ("cold",):
+                    calls.clear()
+                    t = time.perf_counter()
+                    got = plan(arm, batter=batter, target=zone, speed_mph=mph,
+                               **({"warm_start": prev} if kind == "warm" else {}))
+                    wall = time.perf_counter() - t
+                    per[kind].append((wall, len(calls), sum(c[0] for c in calls), sum(c[1] for c in calls)))
+                    if kind == "cold":
+                        cold_plan = got
+                prev = cold_plan
+    finally:
+        motion.interruptible = real
+    rows = []
+    for kind, r in per.items():
+        wall, solves, iters, ipopt = (np.array(x, dtype=float) for x in zip(*r))
+        rows.append(Row(f"{kind}_plan_iterations", "iterations (median)", float(np.median(iters)),
+                        note=f"{len(r)} plans; 10th-90th percentile {np.percentile(iters, 10):.0f}-"
+                             f"{np.percentile(iters, 90):.0f}; solves a plan at most {solves.max():.0f}; "
+                             f"{1000 * ipopt.sum() / iters.sum():.2f} ms an iteration; IPOPT "
+                             f"{100 * np.median(ipopt / wall):.0f} % of a plan (median), the rest "
+                             f"{1000 * np.median(wall - ipopt):.0f} ms"))
+    return rows
 
 
 if __name__ == "__main__":
