@@ -341,9 +341,26 @@ def _h_py(a0, a1, m0, m1, th):
     return (2 * t3 - 3 * t2 + 1) * a0 + (t3 - 2 * t2 + th) * m0 + (-2 * t3 + 3 * t2) * a1 + (t3 - t2) * m1
 
 
+def _rk4_step_py(x, y, z, vx, vy, vz, ax, ay, az, wx, wy, wz, t, h, c):  # pragma: no cover - compiled by numba
+    # one classical RK4 step of length h from (p, v) with a = _nathan_acc(v) at t given: the new p and v
+    # (the batch and the dense kernels share it; no fastmath, so either gives the same bits)
+    k2x, k2y, k2z = vx + 0.5 * h * ax, vy + 0.5 * h * ay, vz + 0.5 * h * az
+    b2x, b2y, b2z = _nathan_acc(k2x, k2y, k2z, wx, wy, wz, t + 0.5 * h, c)
+    k3x, k3y, k3z = vx + 0.5 * h * b2x, vy + 0.5 * h * b2y, vz + 0.5 * h * b2z
+    b3x, b3y, b3z = _nathan_acc(k3x, k3y, k3z, wx, wy, wz, t + 0.5 * h, c)
+    k4x, k4y, k4z = vx + h * b3x, vy + h * b3y, vz + h * b3z
+    b4x, b4y, b4z = _nathan_acc(k4x, k4y, k4z, wx, wy, wz, t + h, c)
+    return (x + (h / 6.0) * (vx + 2 * k2x + 2 * k3x + k4x),
+            y + (h / 6.0) * (vy + 2 * k2y + 2 * k3y + k4y),
+            z + (h / 6.0) * (vz + 2 * k2z + 2 * k3z + k4z),
+            vx + (h / 6.0) * (ax + 2 * b2x + 2 * b3x + b4x),
+            vy + (h / 6.0) * (ay + 2 * b2y + 2 * b3y + b4y),
+            vz + (h / 6.0) * (az + 2 * b2z + 2 * b3z + b4z))
+
+
 def _nathan_batch_py(p0, v0, w, k, r, cd0, cds, cla, clb, clc, tau, wind, g, planes, dt, t_max,
                      out_t, out_p, out_v, status):  # pragma: no cover - compiled by numba
-    # calls the compiled _nathan_acc, _hroot, _h and numba.prange, bound by _compiled_kernel()
+    # calls the compiled _nathan_acc, _rk4_step, _hroot, _h and numba.prange, bound by _compiled_kernel()
     n = p0.shape[0]
     n_planes = planes.shape[0]
     for i in _prange(n):
@@ -357,18 +374,7 @@ def _nathan_batch_py(p0, v0, w, k, r, cd0, cds, cla, clb, clc, tau, wind, g, pla
         j = 0
         st = STATUS_TIMEOUT
         while t < t_max:
-            k2x, k2y, k2z = vx + 0.5 * h * ax, vy + 0.5 * h * ay, vz + 0.5 * h * az
-            b2x, b2y, b2z = _nathan_acc(k2x, k2y, k2z, wx, wy, wz, t + 0.5 * h, c)
-            k3x, k3y, k3z = vx + 0.5 * h * b2x, vy + 0.5 * h * b2y, vz + 0.5 * h * b2z
-            b3x, b3y, b3z = _nathan_acc(k3x, k3y, k3z, wx, wy, wz, t + 0.5 * h, c)
-            k4x, k4y, k4z = vx + h * b3x, vy + h * b3y, vz + h * b3z
-            b4x, b4y, b4z = _nathan_acc(k4x, k4y, k4z, wx, wy, wz, t + h, c)
-            xn = x + (h / 6.0) * (vx + 2 * k2x + 2 * k3x + k4x)
-            yn = y + (h / 6.0) * (vy + 2 * k2y + 2 * k3y + k4y)
-            zn = z + (h / 6.0) * (vz + 2 * k2z + 2 * k3z + k4z)
-            vxn = vx + (h / 6.0) * (ax + 2 * b2x + 2 * b3x + b4x)
-            vyn = vy + (h / 6.0) * (ay + 2 * b2y + 2 * b3y + b4y)
-            vzn = vz + (h / 6.0) * (az + 2 * b2z + 2 * b3z + b4z)
+            xn, yn, zn, vxn, vyn, vzn = _rk4_step(x, y, z, vx, vy, vz, ax, ay, az, wx, wy, wz, t, h, c)
             axn, ayn, azn = _nathan_acc(vxn, vyn, vzn, wx, wy, wz, t + h, c)
             while j < n_planes and yn <= planes[j]:
                 th = _hroot(y, yn, h * vy, h * vyn, planes[j])
@@ -418,18 +424,7 @@ def _nathan_dense_py(p0, v0, w, c, dt, t_max, out):  # pragma: no cover - compil
     m = 1
     while t < t_max and m < out.shape[0]:
         h = min(dt, t_max - t)
-        k2x, k2y, k2z = vx + 0.5 * h * ax, vy + 0.5 * h * ay, vz + 0.5 * h * az
-        b2x, b2y, b2z = _nathan_acc(k2x, k2y, k2z, wx, wy, wz, t + 0.5 * h, c)
-        k3x, k3y, k3z = vx + 0.5 * h * b2x, vy + 0.5 * h * b2y, vz + 0.5 * h * b2z
-        b3x, b3y, b3z = _nathan_acc(k3x, k3y, k3z, wx, wy, wz, t + 0.5 * h, c)
-        k4x, k4y, k4z = vx + h * b3x, vy + h * b3y, vz + h * b3z
-        b4x, b4y, b4z = _nathan_acc(k4x, k4y, k4z, wx, wy, wz, t + h, c)
-        x = x + (h / 6.0) * (vx + 2 * k2x + 2 * k3x + k4x)
-        y = y + (h / 6.0) * (vy + 2 * k2y + 2 * k3y + k4y)
-        z = z + (h / 6.0) * (vz + 2 * k2z + 2 * k3z + k4z)
-        vx = vx + (h / 6.0) * (ax + 2 * b2x + 2 * b3x + b4x)
-        vy = vy + (h / 6.0) * (ay + 2 * b2y + 2 * b3y + b4y)
-        vz = vz + (h / 6.0) * (az + 2 * b2z + 2 * b3z + b4z)
+        x, y, z, vx, vy, vz = _rk4_step(x, y, z, vx, vy, vz, ax, ay, az, wx, wy, wz, t, h, c)
         t = t + h
         ax, ay, az = _nathan_acc(vx, vy, vz, wx, wy, wz, t, c)
         out[m, 0], out[m, 1], out[m, 2], out[m, 3], out[m, 4] = t, x, y, z, vx
@@ -541,6 +536,7 @@ def threads_at_most(k: int) -> Iterator[None]:
         numba.set_num_threads(before)
 # the compiled helpers the kernel calls by global name, bound by _compiled_kernel()
 _nathan_acc: Any = None
+_rk4_step: Any = None
 _quintic: Any = None
 _step_coefficients: Any = None
 _dot6: Any = None
@@ -558,12 +554,13 @@ def numba_available() -> bool:
 
 def _compiled_kernel() -> Any:
     """Compile (once; cached on disk by Numba) the Nathan-model batch kernel."""
-    global _KERNEL, _RHS, _DENSE, _DENSE_AT, _STEP_ROOT, _nathan_acc, _hroot, _h, _prange
+    global _KERNEL, _RHS, _DENSE, _DENSE_AT, _STEP_ROOT, _nathan_acc, _rk4_step, _hroot, _h, _prange
     global _quintic, _step_coefficients, _dot6
     if _KERNEL is None:
         import numba
 
         _nathan_acc = numba.njit(cache=True)(_nathan_acc_py)
+        _rk4_step = numba.njit(cache=True)(_rk4_step_py)
         _hroot = numba.njit(cache=True)(_hroot_py)
         _h = numba.njit(cache=True)(_h_py)
         _prange = numba.prange
