@@ -75,6 +75,14 @@ def test_batched_shapes_match_a_loop():
             np.testing.assert_allclose(Jd[i, j], kin.jacobian_dot(a2[i, 0], a3, q[i, j], dq[i, j]), atol=1e-13)
 
 
+def test_elbow_position_is_link_frame_2s_origin():
+    # expected: the origin of DH frame 2 from the 4×4 frame products (link_frames), on a batch
+    q = RNG.uniform(-3, 3, size=(50, 3))
+    np.testing.assert_allclose(kin.elbow_position(0.8, q), kin.link_frames(0.8, 0.7, q)[:, 2, :3, 3], atol=1e-14)
+    with pytest.raises(ValueError, match="link lengths"):
+        kin.elbow_position(0.0, q)
+
+
 def test_jacobian_position_rows_are_fk_derivatives():
     # J_P column k = ∂p/∂q_k, by central differences of forward kinematics
     for q in random_q(20):

@@ -42,6 +42,7 @@ __all__ = [
     "InverseKinematicsError",
     "SingularityError",
     "dh_transform",
+    "elbow_position",
     "forward_kinematics",
     "inverse_kinematics",
     "inverse_kinematics_branch",
@@ -200,6 +201,21 @@ def forward_kinematics(a2: ArrayLike, a3: ArrayLike, q: ArrayLike) -> FloatArray
     r = A2 * c2 + A3 * c23
     h = A2 * s2 + A3 * s23
     return np.stack(np.broadcast_arrays(c1 * r, s1 * r, h), axis=-1)
+
+
+def elbow_position(a2: ArrayLike, q: ArrayLike) -> FloatArray:
+    """Elbow position (origin of DH frame 2, joint 3's axis) in the base frame [m], shape (..., 3).
+
+    p = (c1·a2·c2, s1·a2·c2, a2·s2): :func:`forward_kinematics` with the forearm left out (the
+    shoulder, DH frame 1's origin, is the base frame's origin: a1 = d1 = 0). ``q3`` is not used.
+    """
+    q = _q(q)
+    A2 = np.asarray(a2, dtype=float)
+    if np.any(~(A2 > 0)):
+        raise ValueError(f"link lengths must be > 0 m, got a2={a2!r}")
+    c1, s1, c2, s2 = np.cos(q[..., 0]), np.sin(q[..., 0]), np.cos(q[..., 1]), np.sin(q[..., 1])
+    r = A2 * c2
+    return np.stack(np.broadcast_arrays(c1 * r, s1 * r, A2 * s2), axis=-1)
 
 
 def jacobian(a2: ArrayLike, a3: ArrayLike, q: ArrayLike) -> FloatArray:

@@ -98,12 +98,9 @@ def check_contacts(arm: Any, t: ArrayLike, q: ArrayLike, *, clearance: float | N
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
     tip = arm.forward_kinematics(q)
-    # the elbow (DH frame 2's origin) is the tip of an arm whose forearm continues the upper arm: two halves
-    # of a2 at q3 = 0 (exact: the halves of a binary float are exact); the shoulder (joint 2, DH frame 1's
-    # origin) is the base frame's origin, a1 = d1 = 0 (kinematics.link_frames, the reference in the tests)
-    straight = q.copy()
-    straight[..., 2] = 0.0
-    elbow = kin.forward_kinematics(0.5 * arm.a2, 0.5 * arm.a2, straight)
+    # the closed forms, not 4×4 frame products over every sample (kinematics.link_frames, the tests' reference);
+    # the shoulder (joint 2, DH frame 1's origin) is the base frame's origin
+    elbow = kin.elbow_position(arm.a2, q)
     w = arm.to_statcast(np.concatenate([elbow, tip]))  # both points at once: (2K, 3)
     h = (w[:, 2] - np.asarray(mound_height(w[:, 0], w[:, 1]))).reshape(2, -1)  # (2, K): elbow, tip
     j, k = np.unravel_index(int(np.argmin(h)), h.shape)
